@@ -1,0 +1,470 @@
+//! Film kernel against closed-form solutions, conservation laws and grid-convergence orders.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use reynolds::{Cavitation, Error, FilmInput, FilmSolver, Grid, Method, SorOptions};
+use std::f64::consts::PI;
+
+const R: f64 = 11.5e-3;
+const C: f64 = 4e-6;
+const MU: f64 = 5e-3;
+const L: f64 = 22e-3;
+
+fn base() -> FilmInput {
+    FilmInput {
+        radius: R,
+        clearance: C,
+        viscosity: MU,
+        piston_length: L,
+        band_end: L,
+        pin_z: 11e-3,
+        e_top: 0.0,
+        e_bottom: 0.0,
+        de_top: 0.0,
+        de_bottom: 0.0,
+        sliding_speed: 0.0,
+        p_top: 1.0e5,
+        p_bottom: 1.0e5,
+    }
+}
+
+fn solver(nt: usize, nz: usize, cav: Cavitation) -> FilmSolver {
+    FilmSolver::new(Grid::new(nt, nz).unwrap(), cav, Method::Direct).unwrap()
+}
+
+fn sor(nt: usize, nz: usize, cav: Cavitation, tol: f64) -> FilmSolver {
+    let opts = SorOptions {
+        omega: None,
+        tol,
+        max_iter: 500_000,
+    };
+    FilmSolver::new(Grid::new(nt, nz).unwrap(), cav, Method::Sor(opts)).unwrap()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+/// Observed order of convergence from errors on grids refined by 2.
+fn order(e_coarse: f64, e_fine: f64) -> f64 {
+    (e_coarse / e_fine).log2()
+}
+
+#[test]
+fn concentric_film_has_no_lateral_load() {
+    let mut s = solver(72, 24, Cavitation::None);
+    let mut inp = base();
+    inp.sliding_speed = 4.0;
+    inp.p_top = 1.4e6;
+    let sol = s.solve(&inp).unwrap();
+    let scale = PI * R * R * (inp.p_top - inp.p_bottom);
+    assert!(sol.loads.force.abs() < 1e-12 * scale, "{}", sol.loads.force);
+    assert!(sol.loads.moment.abs() < 1e-12 * scale * L);
+}
+
+#[test]
+fn parallel_piston_flow_is_exact() {
+    for eps in [0.0, 0.5] {
+        let mut s = solver(72, 24, Cavitation::None);
+        let mut inp = base();
+        inp.e_top = eps * C;
+        inp.e_bottom = eps * C;
+        inp.sliding_speed = 3.0;
+        inp.p_top = 1.4e6;
+        let sol = s.solve(&inp).unwrap();
+        let dp = inp.p_top - inp.p_bottom;
+        let exact = PI * R * C * inp.sliding_speed
+            + 2.0 * PI * R * C.powi(3) * (1.0 + 1.5 * eps * eps) * dp / (12.0 * MU * L);
+        assert!(
+            rel(sol.loads.flow_top, exact) < 1e-10,
+            "eps {eps}: {} vs {exact}",
+            sol.loads.flow_top
+        );
+        assert!(rel(sol.loads.flow_bottom, exact) < 1e-10);
+    }
+}
+
+#[test]
+fn parallel_piston_friction_is_exact() {
+    for eps in [0.0, 0.5] {
+        let mut s = solver(72, 24, Cavitation::None);
+        let mut inp = base();
+        inp.e_top = eps * C;
+        inp.e_bottom = eps * C;
+        inp.sliding_speed = 3.0;
+        inp.p_top = 1.4e6;
+        let sol = s.solve(&inp).unwrap();
+        let dp = inp.p_top - inp.p_bottom;
+        let exact = PI * R * C * dp
+            - 2.0 * PI * MU * inp.sliding_speed * R * L / (C * (1.0 - eps * eps).sqrt());
+        assert!(
+            rel(sol.loads.friction_force, exact) < 1e-10,
+            "{} vs {exact}",
+            sol.loads.friction_force
+        );
+    }
+}
+
+#[test]
+fn parallel_piston_friction_moment_is_exact() {
+    for (eps, u) in [(0.3, 3.0), (0.5, -2.0), (-0.6, 5.0)] {
+        let mut s = solver(72, 24, Cavitation::None);
+        let mut inp = base();
+        let e = eps * C;
+        inp.e_top = e;
+        inp.e_bottom = e;
+        inp.sliding_speed = u;
+        inp.p_top = 1.4e6;
+        let sol = s.solve(&inp).unwrap();
+        let dpdz = (inp.p_bottom - inp.p_top) / L;
+        let exact = R
+            * R
+            * L
+            * (2.0 * PI * MU * u * (C / (C * C - e * e).sqrt() - 1.0) / e - PI * e * dpdz / 2.0);
+        assert!(
+            rel(sol.loads.friction_moment, exact) < 1e-9,
+            "{} vs {exact}",
+            sol.loads.friction_moment
+        );
+    }
+}
+
+/// Concentric finite-length squeeze: `F = −12π μ R⁴ ė/C³ [l − 2 tanh(l/2)]`, `l = z1/R`.
+#[test]
+fn concentric_squeeze_converges_at_second_order() {
+    let mut inp = base();
+    inp.de_top = 1e-4;
+    inp.de_bottom = 1e-4;
+    let l = L / R;
+    let exact = -12.0 * PI * MU * R.powi(4) * inp.de_top / C.powi(3) * (l - 2.0 * (l / 2.0).tanh());
+    let errs: Vec<f64> = [(24, 12), (48, 24), (96, 48)]
+        .iter()
+        .map(|&(nt, nz)| {
+            let f = solver(nt, nz, Cavitation::None)
+                .solve(&inp)
+                .unwrap()
+                .loads
+                .force;
+            rel(f, exact)
+        })
+        .collect();
+    assert!(errs[2] < 2e-3, "{errs:?}");
+    for w in errs.windows(2) {
+        let p = order(w[0], w[1]);
+        assert!((1.8..2.3).contains(&p), "order {p}, errors {errs:?}");
+    }
+}
+
+fn eccentric_squeeze_force(l: f64, eps: f64, nt: usize, nz: usize) -> f64 {
+    let mut inp = base();
+    inp.band_end = l * R;
+    inp.piston_length = l * R;
+    inp.pin_z = 0.5 * l * R;
+    inp.e_top = eps * C;
+    inp.e_bottom = eps * C;
+    inp.de_top = 1e-4;
+    inp.de_bottom = 1e-4;
+    let f = solver(nt, nz, Cavitation::None)
+        .solve(&inp)
+        .unwrap()
+        .loads
+        .force;
+    // Nondimensional: F̄ = F C³/(μ R⁴ ė).
+    f * C.powi(3) / (MU * R.powi(4) * inp.de_top)
+}
+
+#[test]
+fn eccentric_squeeze_tends_to_short_bearing_limit() {
+    let eps: f64 = 0.5;
+    let short = |l: f64| -PI * l.powi(3) * (1.0 + 2.0 * eps * eps) / (1.0 - eps * eps).powf(2.5);
+    let errs: Vec<f64> = [0.4, 0.2, 0.1]
+        .iter()
+        .map(|&l| rel(eccentric_squeeze_force(l, eps, 144, 24), short(l)))
+        .collect();
+    // The short-bearing correction is O(l²): each halving cuts the error about four-fold.
+    assert!(errs[2] < 0.01, "{errs:?}");
+    for w in errs.windows(2) {
+        assert!(w[1] < 0.4 * w[0], "{errs:?}");
+    }
+}
+
+#[test]
+fn eccentric_squeeze_tends_to_long_bearing_limit() {
+    let eps: f64 = 0.5;
+    let long = -12.0 * PI / (1.0 - eps * eps).powf(1.5);
+    let errs: Vec<f64> = [5.0, 10.0, 20.0]
+        .iter()
+        .map(|&l| {
+            rel(
+                eccentric_squeeze_force(l, eps, 96, (l * 12.0) as usize + 1) / l,
+                long,
+            )
+        })
+        .collect();
+    // End effects decay like 1/l (the error is about 1.5/l).
+    assert!(errs[2] < 0.08, "{errs:?}");
+    for w in errs.windows(2) {
+        assert!(w[1] < 0.6 * w[0], "{errs:?}");
+    }
+}
+
+/// Without cavitation the film conserves mass: the lateral motion leaves the band's volume
+/// unchanged (∫cos θ dθ = 0), so what enters at the crown leaves at the bottom.
+#[test]
+fn full_film_conserves_mass_with_grid_convergence() {
+    let mut inp = base();
+    inp.e_top = 0.3 * C;
+    inp.e_bottom = -0.5 * C;
+    inp.de_top = 2e-4;
+    inp.de_bottom = -1e-4;
+    inp.sliding_speed = 4.0;
+    inp.p_top = 1.2e6;
+    let imbalance: Vec<f64> = [(24, 12), (48, 24), (96, 48)]
+        .iter()
+        .map(|&(nt, nz)| {
+            let l = solver(nt, nz, Cavitation::None).solve(&inp).unwrap().loads;
+            (l.flow_top - l.flow_bottom).abs() / l.flow_top.abs()
+        })
+        .collect();
+    assert!(imbalance[2] < 1e-3, "{imbalance:?}");
+    for w in imbalance.windows(2) {
+        assert!(order(w[0], w[1]) > 1.7, "{imbalance:?}");
+    }
+}
+
+/// Sliding drags oil into the narrowing gap: pressure rises above the gas line there.
+#[test]
+fn wedge_sign() {
+    let mut inp = base();
+    inp.e_top = 0.0;
+    inp.e_bottom = 0.5 * C; // at θ = π the gap widens toward the skirt; at θ = 0 it narrows
+    inp.sliding_speed = 5.0; // the bore slides toward the crown relative to the piston
+    let g = Grid::new(72, 24).unwrap();
+    let sol = solver(72, 24, Cavitation::None).solve(&inp).unwrap();
+    let mid = g.n_z / 2;
+    let at_pi = sol.pressure[g.node(g.n_theta / 2, mid)];
+    let at_0 = sol.pressure[g.node(0, mid)];
+    assert!(at_pi > inp.p_top, "converging side (θ = π): {at_pi}");
+    assert!(at_0 < inp.p_top, "diverging side (θ = 0): {at_0}");
+    // The wedge pushes the skirt bottom away from θ = π, i.e. toward +x.
+    assert!(sol.loads.force > 0.0);
+    inp.sliding_speed = -5.0;
+    let sol = solver(72, 24, Cavitation::None).solve(&inp).unwrap();
+    assert!(sol.pressure[g.node(0, mid)] > inp.p_top);
+    assert!(sol.loads.force < 0.0);
+}
+
+fn busy_input() -> FilmInput {
+    let mut inp = base();
+    inp.e_top = 0.4 * C;
+    inp.e_bottom = -0.3 * C;
+    inp.de_top = 3e-5;
+    inp.de_bottom = -5e-5;
+    inp.sliding_speed = -3.0;
+    inp.p_top = 8e5;
+    inp
+}
+
+#[test]
+fn sor_agrees_with_direct() {
+    for cav in [Cavitation::None, Cavitation::Gumbel, Cavitation::Reynolds] {
+        let inp = busy_input();
+        let tol = 1e-9;
+        let d = solver(48, 16, cav).solve(&inp).unwrap();
+        let s = sor(48, 16, cav, tol).solve(&inp).unwrap();
+        let scale = d
+            .pressure
+            .iter()
+            .fold(0.0_f64, |a, &p| a.max((p - inp.p_bottom).abs()));
+        let diff = d
+            .pressure
+            .iter()
+            .zip(&s.pressure)
+            .fold(0.0_f64, |a, (x, y)| a.max((x - y).abs()));
+        assert!(
+            diff <= 3.0 * tol * scale,
+            "{cav:?}: {diff:e} vs {:e}",
+            tol * scale
+        );
+        assert!(rel(s.loads.force, d.loads.force) < 1e-6, "{cav:?}");
+        if cav != Cavitation::None {
+            assert!(
+                d.cavitated_fraction > 0.05,
+                "{cav:?} should cavitate: {}",
+                d.cavitated_fraction
+            );
+        }
+    }
+}
+
+#[test]
+fn reynolds_solution_is_complementary() {
+    let inp = busy_input();
+    let g = Grid::new(48, 16).unwrap();
+    let sol = solver(48, 16, Cavitation::Reynolds).solve(&inp).unwrap();
+    let gumbel = solver(48, 16, Cavitation::Gumbel).solve(&inp).unwrap();
+    for j in 0..g.n_z {
+        let pg = inp.gas_pressure(j as f64 * L / (g.n_z - 1) as f64);
+        for i in 0..g.n_theta {
+            assert!(sol.pressure[g.node(i, j)] >= pg - 1e-9 * pg);
+        }
+    }
+    assert!(sol.residual < 1e-10, "{}", sol.residual);
+    assert!(sol.cavitated_fraction > 0.0);
+    // Swift–Stieber differs from the clamped linear solution.
+    assert!(rel(sol.loads.force, gumbel.loads.force) > 1e-3);
+}
+
+#[test]
+fn squeeze_damping_is_symmetric_positive_definite() {
+    let inp = busy_input();
+    let d = solver(72, 24, Cavitation::None)
+        .squeeze_damping(&inp)
+        .unwrap();
+    assert!((d[0][1] - d[1][0]).abs() < 1e-12 * d[0][0].abs(), "{d:?}");
+    assert!(d[0][0] > 0.0 && d[1][1] > 0.0 && d[0][0] * d[1][1] > d[0][1] * d[1][0]);
+    // Superposition reproduces the full solve.
+    let full = solver(72, 24, Cavitation::None).solve(&inp).unwrap();
+    let mut still = inp;
+    still.de_top = 0.0;
+    still.de_bottom = 0.0;
+    let f0 = solver(72, 24, Cavitation::None)
+        .solve(&still)
+        .unwrap()
+        .loads;
+    let qt = f0.force_top - d[0][0] * inp.de_top - d[0][1] * inp.de_bottom;
+    assert!(rel(qt, full.loads.force_top) < 1e-9);
+}
+
+#[test]
+fn mirror_flips_lateral_loads() {
+    for cav in [Cavitation::None, Cavitation::Gumbel, Cavitation::Reynolds] {
+        let inp = busy_input();
+        let mut m = inp;
+        m.e_top = -inp.e_top;
+        m.e_bottom = -inp.e_bottom;
+        m.de_top = -inp.de_top;
+        m.de_bottom = -inp.de_bottom;
+        let a = solver(72, 24, cav).solve(&inp).unwrap().loads;
+        let b = solver(72, 24, cav).solve(&m).unwrap().loads;
+        assert!(rel(-b.force, a.force) < 1e-9, "{cav:?}");
+        assert!(rel(-b.moment, a.moment) < 1e-9, "{cav:?}");
+        assert!(rel(-b.friction_moment, a.friction_moment) < 1e-9, "{cav:?}");
+        assert!(rel(b.friction_force, a.friction_force) < 1e-9, "{cav:?}");
+    }
+}
+
+fn with_threads<T: Send>(n: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+#[test]
+fn results_do_not_depend_on_thread_count() {
+    let inp = busy_input();
+    for method in [Method::Direct, Method::Sor(SorOptions::default())] {
+        for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
+            let run = || {
+                let mut s = FilmSolver::new(Grid::new(48, 16).unwrap(), cav, method).unwrap();
+                let sol = s.solve(&inp).unwrap();
+                let parts = s.linear_parts(&inp).unwrap();
+                (sol.pressure, sol.loads, parts.top)
+            };
+            let one = with_threads(1, run);
+            let four = with_threads(4, run);
+            assert!(one
+                .0
+                .iter()
+                .zip(&four.0)
+                .all(|(a, b)| a.to_bits() == b.to_bits()));
+            assert_eq!(one.1, four.1);
+            assert!(one
+                .2
+                .iter()
+                .zip(&four.2)
+                .all(|(a, b)| a.to_bits() == b.to_bits()));
+        }
+    }
+}
+
+#[test]
+fn bad_input_is_a_typed_error() {
+    assert!(matches!(
+        Grid::new(7, 24),
+        Err(Error::InvalidInput {
+            name: "n_theta",
+            ..
+        })
+    ));
+    assert!(matches!(
+        Grid::new(72, 2),
+        Err(Error::InvalidInput { name: "n_z", .. })
+    ));
+    let mut s = solver(24, 8, Cavitation::Reynolds);
+    let mut inp = base();
+    inp.viscosity = -1.0;
+    assert!(matches!(
+        s.solve(&inp),
+        Err(Error::InvalidInput {
+            name: "viscosity",
+            ..
+        })
+    ));
+    let mut inp = base();
+    inp.p_top = f64::NAN;
+    assert!(matches!(
+        s.solve(&inp),
+        Err(Error::InvalidInput { name: "p_top", .. })
+    ));
+    let mut inp = base();
+    inp.band_end = 2.0 * L;
+    assert!(matches!(
+        s.solve(&inp),
+        Err(Error::InvalidInput {
+            name: "band_end",
+            ..
+        })
+    ));
+    let mut inp = base();
+    inp.e_bottom = 1.01 * C;
+    assert!(matches!(s.solve(&inp), Err(Error::Contact { .. })));
+    // Contact on the band, not beyond it: the band ends where e is still inside the clearance.
+    let mut inp = base();
+    inp.e_bottom = 1.5 * C;
+    inp.band_end = 0.5 * L;
+    let r = s.solve(&inp);
+    assert!(r.is_ok(), "{r:?}");
+    let bad = SorOptions {
+        omega: Some(2.5),
+        ..SorOptions::default()
+    };
+    assert!(matches!(
+        FilmSolver::new(
+            Grid::new(24, 8).unwrap(),
+            Cavitation::None,
+            Method::Sor(bad)
+        ),
+        Err(Error::InvalidInput { name: "omega", .. })
+    ));
+}
+
+#[test]
+fn sor_that_cannot_converge_reports_it() {
+    let opts = SorOptions {
+        omega: None,
+        tol: 1e-12,
+        max_iter: 3,
+    };
+    let mut s = FilmSolver::new(
+        Grid::new(48, 16).unwrap(),
+        Cavitation::None,
+        Method::Sor(opts),
+    )
+    .unwrap();
+    assert!(matches!(
+        s.solve(&busy_input()),
+        Err(Error::Convergence { .. })
+    ));
+}
