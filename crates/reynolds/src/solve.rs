@@ -232,7 +232,7 @@ impl DirectSolver {
         rhs.par_iter_mut().try_for_each_init(
             || MemBuffer::try_new(req),
             |mem, col| -> Result<()> {
-                let mem = mem.as_mut().map_err(|e| la(e.clone()))?;
+                let mem = mem.as_mut().map_err(|e| la(*e))?;
                 llt.solve_in_place_with_conj(
                     Conj::No,
                     MatMut::from_column_major_slice_mut(col, n, 1),
@@ -419,16 +419,18 @@ pub fn sor(
             });
         }
         let scale = pressure_scale(p, p_ref);
+        let round_off = 64.0 * f64::EPSILON * p.iter().fold(0.0_f64, |a, &v| a.max(v.abs()));
+        if delta <= round_off {
+            // Nothing left to change but round-off.
+            return Ok(SorStats {
+                iterations: it,
+                error_estimate: delta / scale,
+                omega,
+            });
+        }
         history.push(delta);
         if history.len() > WINDOW + 1 {
             history.remove(0);
-        }
-        if delta == 0.0 {
-            return Ok(SorStats {
-                iterations: it,
-                error_estimate: 0.0,
-                omega,
-            });
         }
         if history.len() == WINDOW + 1 {
             let rho = (delta / history[0]).powf(1.0 / WINDOW as f64);

@@ -1,0 +1,132 @@
+"""Type stubs of the compiled kernel bindings (checked with ``python -m mypy.stubtest``)."""
+
+from typing import Literal, Self, final
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "ContactError",
+    "ConvergenceError",
+    "FilmSolution",
+    "FilmSolver",
+    "PistondynError",
+    "__version__",
+]
+
+__version__: str
+
+class PistondynError(Exception):
+    """Base class of the errors pistondyn raises for physical or numerical failure."""
+
+class ContactError(PistondynError):
+    """The film thickness reached zero: the piston touches the bore."""
+
+class ConvergenceError(PistondynError):
+    """An iterative solve did not meet its tolerance."""
+
+@final
+class FilmSolution:
+    """The film at one instant. SI units; signs as in the project's DESIGN (§4)."""
+
+    @property
+    def force(self) -> float:
+        """Film force ``F_h = -∫∫ p cos θ dA`` (N), positive toward ``+x`` (thrust side)."""
+    @property
+    def moment(self) -> float:
+        """Film moment about the pin ``M_h`` (N·m); positive turns the skirt bottom to ``+x``."""
+    @property
+    def friction_force(self) -> float:
+        """Friction force on the piston ``F_f`` (N), positive toward ``+z`` (crankcase)."""
+    @property
+    def friction_moment(self) -> float:
+        """Friction moment about the pin ``M_f = -∫∫ τ R cos θ dA`` (N·m)."""
+    @property
+    def flow_top(self) -> float:
+        """Axial flow through the crown end, relative to the bore (m³/s, ``+z``)."""
+    @property
+    def flow_bottom(self) -> float:
+        """Axial flow through the band's lower end, relative to the bore (m³/s, ``+z``)."""
+    @property
+    def min_film(self) -> float:
+        """Minimum film thickness over the band (m)."""
+    @property
+    def min_film_z(self) -> float:
+        """Axial position of the minimum film below the crown (m)."""
+    @property
+    def min_film_theta(self) -> float:
+        """Angle of the minimum film (rad): 0 on the thrust side, π on the anti-thrust side."""
+    @property
+    def cavitated_fraction(self) -> float:
+        """Area fraction of the band held at the gas pressure (0 with ``cavitation='none'``)."""
+    @property
+    def iterations(self) -> int:
+        """SOR sweeps, or linear solves of the direct method (1 without the active set)."""
+    @property
+    def residual(self) -> float:
+        """Largest relative residual of the solved equations over the free nodes."""
+    @property
+    def pressure(self) -> npt.NDArray[np.float64] | None:
+        """Film pressure ``(n_theta, n_z)`` (Pa, absolute) when asked for, else ``None``.
+
+        Node ``(i, j)`` sits at ``θ = 2π i / n_theta`` and ``z = j · band_end / (n_z - 1)``.
+        """
+
+@final
+class FilmSolver:
+    """Reynolds film solver on an ``n_theta × n_z`` node grid over the wetted band.
+
+    ``cavitation``: ``"none"`` (full film), ``"gumbel"`` (clamp to the gas line after the
+    linear solve) or ``"reynolds"`` (Swift–Stieber complementarity). ``method``: ``"direct"``
+    (sparse Cholesky; the symbolic factorisation is done once per solver) or ``"sor"``
+    (red–black SOR with relaxation ``omega``, default the concentric-film optimum, stopping
+    when the estimated error is below ``tol`` times the largest gauge pressure).
+    ``n_theta`` must be even and >= 8, ``n_z`` >= 4.
+    """
+
+    def __new__(
+        cls,
+        n_theta: int = 72,
+        n_z: int = 24,
+        cavitation: Literal["none", "gumbel", "reynolds"] = "reynolds",
+        method: Literal["direct", "sor"] = "direct",
+        *,
+        omega: float | None = None,
+        tol: float = 1e-8,
+        max_iter: int = 200_000,
+    ) -> Self: ...
+    @property
+    def n_theta(self) -> int: ...
+    @property
+    def n_z(self) -> int: ...
+    @property
+    def cavitation(self) -> str: ...
+    @property
+    def method(self) -> str: ...
+    def solve(
+        self,
+        *,
+        radius: float,
+        clearance: float,
+        viscosity: float,
+        piston_length: float,
+        band_end: float,
+        pin_z: float,
+        e_top: float,
+        e_bottom: float,
+        de_top: float,
+        de_bottom: float,
+        sliding_speed: float,
+        p_top: float,
+        p_bottom: float,
+        return_pressure: bool = False,
+    ) -> FilmSolution:
+        """Solve the film at one instant. SI units, absolute pressures.
+
+        ``e_top``/``e_bottom`` (m) are the lateral displacements of the piston axis at the
+        crown and the skirt bottom (``z = piston_length``), ``+x`` the thrust side;
+        ``de_top``/``de_bottom`` (m/s) their rates. ``sliding_speed`` (m/s) is the piston's
+        axial speed relative to the bore, positive toward the crankcase. ``p_top`` acts at
+        the crown, ``p_bottom`` at ``band_end``. Moments are about ``pin_z`` (m below the
+        crown). Releases the GIL. Raises ``ValueError`` naming the argument for bad input.
+        """
