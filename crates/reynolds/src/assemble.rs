@@ -9,24 +9,32 @@
 //! `K_P,nb = −a_f` and `f = −S ΔθΔz̄` (+ Dirichlet terms). `h̄³` is evaluated at the face
 //! midpoints; the Couette source uses face values of `h̄`, so it is conservative and, `h`
 //! being linear in `z`, exact.
+//!
+//! The problem is solved on the half ring (see `grid`): the cells of the columns at θ = 0
+//! and π are half cells, their rows are scaled by `1/2`, which keeps `K` symmetric.
 
 use crate::film::FilmInput;
 use crate::grid::Grid;
 
-/// Face coefficients and source terms of one film problem.
+/// Face coefficients and source terms of one film problem on the half ring.
 #[derive(Debug, Clone)]
 pub struct Stencil {
     pub grid: Grid,
-    /// `a_E` between node `(i, j)` and `(i+1 mod n_theta, j)`, at `node(i, j)`.
+    /// `a_E` between node `(i, j)` and `(i+1, j)`, at `node(i, j)`, `i < n_theta/2`.
     pub ae: Vec<f64>,
-    /// `a_N` between node `(i, j)` and `(i, j+1)`, at `i·(n_z−1) + j`.
+    /// `a_N` between node `(i, j)` and `(i, j+1)`, at `i·(n_z−1) + j`, already multiplied by
+    /// the row scale of column `i`.
     pub an: Vec<f64>,
-    /// Couette (wedge) source per node (zero on the boundary rows).
+    /// Couette (wedge) source per node, row-scaled (zero on the boundary rows).
     pub src_couette: Vec<f64>,
-    /// Squeeze source per node for a unit crown velocity `ė_t = 1 m/s`.
+    /// Squeeze source per node for a unit crown velocity `ė_t = 1 m/s`, row-scaled.
     pub src_top: Vec<f64>,
-    /// Squeeze source per node for a unit skirt-bottom velocity `ė_b = 1 m/s`.
+    /// Squeeze source per node for a unit skirt-bottom velocity `ė_b = 1 m/s`, row-scaled.
     pub src_bottom: Vec<f64>,
+    /// Diagonal `K_PP` per node (interior rows).
+    pub diag: Vec<f64>,
+    /// `cos θ_i` per half-ring column.
+    pub cos: Vec<f64>,
     /// Axial node spacing (m).
     pub dz: f64,
     /// Axial node spacing over the radius, `Δz̄ = Δz/R`.
@@ -36,44 +44,52 @@ pub struct Stencil {
 impl Stencil {
     /// Builds the stencil for `input` on `grid`. `input` must have been validated.
     pub fn new(grid: Grid, input: &FilmInput) -> Self {
-        let (nt, nz) = (grid.n_theta, grid.n_z);
+        let (m, nz) = (grid.n_half(), grid.n_z);
         let r = input.radius;
         let c = input.clearance;
         let dth = grid.dtheta();
         let dz = input.band_end / (nz - 1) as f64;
         let dzb = dz / r;
-        let hbar = |theta: f64, z: f64| input.film(theta, z) / c;
+        let cos: Vec<f64> = (0..m).map(|i| grid.theta(i).cos()).collect();
+        let cos_face: Vec<f64> = (0..m).map(|i| (grid.theta(i) + 0.5 * dth).cos()).collect();
+        // e(z)/C at the nodes and at the axial faces.
+        let ebar = |z: f64| input.eccentricity(z) / c;
+        let e_node: Vec<f64> = (0..nz).map(|j| ebar(j as f64 * dz)).collect();
+        let e_face: Vec<f64> = (0..nz - 1).map(|j| ebar((j as f64 + 0.5) * dz)).collect();
+        let scale = |i: usize| 0.5 * grid.ring_weight(i);
 
-        let mut ae = vec![0.0; nt * nz];
-        let mut an = vec![0.0; nt * (nz - 1)];
-        for i in 0..nt {
-            let th = grid.theta(i);
-            let th_e = th + 0.5 * dth;
+        let mut ae = vec![0.0; m * nz];
+        let mut an = vec![0.0; m * (nz - 1)];
+        for i in 0..m {
             for j in 0..nz {
-                let z = j as f64 * dz;
-                ae[grid.node(i, j)] = hbar(th_e, z).powi(3) * dzb / dth;
+                if i + 1 < m {
+                    ae[grid.node(i, j)] = (1.0 - e_node[j] * cos_face[i]).powi(3) * dzb / dth;
+                }
                 if j + 1 < nz {
-                    an[i * (nz - 1) + j] = hbar(th, z + 0.5 * dz).powi(3) * dth / dzb;
+                    an[i * (nz - 1) + j] =
+                        scale(i) * (1.0 - e_face[j] * cos[i]).powi(3) * dth / dzb;
                 }
             }
         }
 
         let couette = 6.0 * input.viscosity * input.sliding_speed * r / (c * c) * dth;
         let squeeze = 12.0 * input.viscosity * r * r / (c * c * c) * dth * dzb;
-        let mut src_couette = vec![0.0; nt * nz];
-        let mut src_top = vec![0.0; nt * nz];
-        let mut src_bottom = vec![0.0; nt * nz];
-        for i in 0..nt {
-            let th = grid.theta(i);
-            let cos = th.cos();
+        let mut src_couette = vec![0.0; m * nz];
+        let mut src_top = vec![0.0; m * nz];
+        let mut src_bottom = vec![0.0; m * nz];
+        let mut diag = vec![0.0; m * nz];
+        for i in 0..m {
+            let (sc, cs) = (scale(i), cos[i]);
             for j in 1..nz - 1 {
-                let z = j as f64 * dz;
                 let k = grid.node(i, j);
-                src_couette[k] = couette * (hbar(th, z + 0.5 * dz) - hbar(th, z - 0.5 * dz));
-                let s = z / input.piston_length;
+                // Face values of h̄ differ by −(ē_{j+½} − ē_{j−½}) cos θ.
+                src_couette[k] = sc * couette * (-(e_face[j] - e_face[j - 1]) * cs);
+                let s = j as f64 * dz / input.piston_length;
                 // ∂h/∂t = −(ė_t (1 − s) + ė_b s) cos θ, and f = −S ΔθΔz̄.
-                src_top[k] = squeeze * (1.0 - s) * cos;
-                src_bottom[k] = squeeze * s * cos;
+                src_top[k] = sc * squeeze * (1.0 - s) * cs;
+                src_bottom[k] = sc * squeeze * s * cs;
+                let west = if i > 0 { ae[grid.node(i - 1, j)] } else { 0.0 };
+                diag[k] = ae[k] + west + an[i * (nz - 1) + j] + an[i * (nz - 1) + j - 1];
             }
         }
         Self {
@@ -83,55 +99,47 @@ impl Stencil {
             src_couette,
             src_top,
             src_bottom,
+            diag,
+            cos,
             dz,
             dzb,
         }
     }
 
-    /// `a_N` between `(i, j)` and `(i, j+1)`.
+    /// `a_N` (row-scaled) between `(i, j)` and `(i, j+1)`.
     #[inline]
     pub fn a_north(&self, i: usize, j: usize) -> f64 {
         self.an[i * (self.grid.n_z - 1) + j]
     }
 
-    /// `a_E` between `(i, j)` and `(i+1, j)`.
+    /// `a_E` between `(i, j)` and `(i+1, j)`; zero past θ = π.
     #[inline]
     pub fn a_east(&self, i: usize, j: usize) -> f64 {
         self.ae[self.grid.node(i, j)]
     }
 
-    /// West neighbour column of `i` on the periodic ring.
-    #[inline]
-    pub fn west(&self, i: usize) -> usize {
-        (i + self.grid.n_theta - 1) % self.grid.n_theta
-    }
-
-    /// East neighbour column of `i` on the periodic ring.
-    #[inline]
-    pub fn east(&self, i: usize) -> usize {
-        (i + 1) % self.grid.n_theta
-    }
-
     /// Diagonal `K_PP` at interior node `(i, j)`.
     #[inline]
     pub fn diagonal(&self, i: usize, j: usize) -> f64 {
-        self.a_east(i, j)
-            + self.a_east(self.west(i), j)
-            + self.a_north(i, j)
-            + self.a_north(i, j - 1)
+        self.diag[self.grid.node(i, j)]
     }
 
-    /// `(K p)` at interior node `(i, j)` for a full node field `p` (boundary rows included).
+    /// `(K p)` at interior node `(i, j)` for a half-ring node field `p` (boundary rows
+    /// included).
     #[inline]
     pub fn apply(&self, p: &[f64], i: usize, j: usize) -> f64 {
         let g = &self.grid;
-        let w = self.west(i);
-        let e = self.east(i);
-        self.diagonal(i, j) * p[g.node(i, j)]
-            - self.a_east(i, j) * p[g.node(e, j)]
-            - self.a_east(w, j) * p[g.node(w, j)]
-            - self.a_north(i, j) * p[g.node(i, j + 1)]
-            - self.a_north(i, j - 1) * p[g.node(i, j - 1)]
+        let k = g.node(i, j);
+        let mut v =
+            self.diag[k] * p[k] - self.a_north(i, j) * p[k + 1] - self.a_north(i, j - 1) * p[k - 1];
+        if i + 1 < g.n_half() {
+            v -= self.ae[k] * p[g.node(i + 1, j)];
+        }
+        if i > 0 {
+            let w = g.node(i - 1, j);
+            v -= self.ae[w] * p[w];
+        }
+        v
     }
 
     /// Source `f` per node for the given squeeze velocities (m/s), without Dirichlet terms.

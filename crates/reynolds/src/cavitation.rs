@@ -47,11 +47,11 @@ impl Cavitation {
     }
 }
 
-/// The gas line as a node field.
+/// The gas line as a half-ring node field.
 pub fn gas_line(stencil: &Stencil, input: &FilmInput) -> Vec<f64> {
     let g = stencil.grid;
-    let mut out = vec![0.0; g.n_nodes()];
-    for i in 0..g.n_theta {
+    let mut out = vec![0.0; g.half_nodes()];
+    for i in 0..g.n_half() {
         for j in 0..g.n_z {
             out[g.node(i, j)] = input.gas_pressure(j as f64 * stencil.dz);
         }
@@ -62,7 +62,7 @@ pub fn gas_line(stencil: &Stencil, input: &FilmInput) -> Vec<f64> {
 /// Outcome of the complementarity solve.
 #[derive(Debug, Clone)]
 pub struct ActiveSetSolution {
-    /// Pressure node field (Pa), `>= p_g` everywhere.
+    /// Half-ring pressure node field (Pa), `>= p_g` everywhere.
     pub pressure: Vec<f64>,
     /// Nodes held at the gas line.
     pub active: Vec<bool>,
@@ -84,7 +84,7 @@ pub fn active_set(
 ) -> Result<ActiveSetSolution> {
     let g = stencil.grid;
     let nz = g.n_z;
-    let mut active = vec![false; g.n_nodes()];
+    let mut active = vec![false; g.half_nodes()];
     let mut p = Vec::new();
     for it in 1..=max_iter {
         solver.factorize(stencil, if it == 1 { None } else { Some(&active) })?;
@@ -104,7 +104,7 @@ pub fn active_set(
             .max(f64::MIN_POSITIVE);
         let tol = 1e-10 * pscale;
         let mut changed = false;
-        for i in 0..g.n_theta {
+        for i in 0..g.n_half() {
             for j in 1..nz - 1 {
                 let k = g.node(i, j);
                 let now = if active[k] {

@@ -1,4 +1,9 @@
 //! The node grid over the wetted band: uniform, periodic in θ, Dirichlet at both ends in z.
+//!
+//! The film `h = C − e(z) cos θ` and every source term are even in θ (the piston moves in
+//! the plane of the rod), so the pressure is even too: the kernel solves on the half ring
+//! `0 <= θ <= π` (columns `0..=n_theta/2`) with symmetry conditions at θ = 0 and π, which
+//! is the periodic problem exactly at half the cost, and mirrors the result for output.
 
 use crate::error::{invalid, Result};
 use std::f64::consts::PI;
@@ -41,14 +46,46 @@ impl Grid {
         Ok(Self { n_theta, n_z })
     }
 
-    /// Number of nodes, boundary rows included.
+    /// Number of nodes of the full ring, boundary rows included.
     pub fn n_nodes(&self) -> usize {
         self.n_theta * self.n_z
     }
 
-    /// Number of unknowns (interior rows only).
+    /// Number of node columns solved for: `θ = 0, Δθ, …, π`.
+    pub fn n_half(&self) -> usize {
+        self.n_theta / 2 + 1
+    }
+
+    /// Number of nodes of the half ring, boundary rows included.
+    pub fn half_nodes(&self) -> usize {
+        self.n_half() * self.n_z
+    }
+
+    /// Number of unknowns (half ring, interior rows).
     pub fn n_unknowns(&self) -> usize {
-        self.n_theta * (self.n_z - 2)
+        self.n_half() * (self.n_z - 2)
+    }
+
+    /// Weight of half-ring column `i` in a sum over the full ring: the columns at θ = 0 and
+    /// π stand for themselves, the others for their mirror image too.
+    #[inline]
+    pub fn ring_weight(&self, i: usize) -> f64 {
+        if i == 0 || 2 * i == self.n_theta {
+            1.0
+        } else {
+            2.0
+        }
+    }
+
+    /// Mirrors a half-ring node field onto the full ring (`(n_theta, n_z)`, C order).
+    pub fn mirror(&self, half: &[f64]) -> Vec<f64> {
+        let nz = self.n_z;
+        let mut full = Vec::with_capacity(self.n_nodes());
+        for i in 0..self.n_theta {
+            let src = i.min(self.n_theta - i) * nz;
+            full.extend_from_slice(&half[src..src + nz]);
+        }
+        full
     }
 
     /// Angular spacing (rad).
@@ -62,13 +99,13 @@ impl Grid {
     }
 
     /// Index of node `(i, j)` in a θ-major field (`i·n_z + j`), the layout of the returned
-    /// pressure (`(n_theta, n_z)` in C order).
+    /// pressure (`(n_theta, n_z)` in C order) and, for `i <= n_theta/2`, of half-ring fields.
     #[inline]
     pub fn node(&self, i: usize, j: usize) -> usize {
         i * self.n_z + j
     }
 
-    /// Index of the unknown at interior node `(i, j)`, `1 <= j <= n_z - 2`.
+    /// Index of the unknown at interior node `(i, j)`, `i <= n_theta/2`, `1 <= j <= n_z - 2`.
     #[inline]
     pub fn unknown(&self, i: usize, j: usize) -> usize {
         debug_assert!(j >= 1 && j + 1 < self.n_z);

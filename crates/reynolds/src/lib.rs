@@ -57,7 +57,8 @@ pub struct FilmSolution {
 }
 
 /// The three linear parts of the film pressure, `p = base + ė_t·top + ė_b·bottom`, valid
-/// without cavitation and, before clamping, for `Gumbel`.
+/// without cavitation and, before clamping, for `Gumbel`. Half-ring node fields
+/// (`i <= n_theta/2`, index `i·n_z + j`).
 #[derive(Debug, Clone)]
 pub struct LinearParts {
     /// End pressures and the Couette wedge (Pa), node field.
@@ -179,14 +180,14 @@ impl FilmSolver {
         };
         let residual = relative_residual(&st, &f, &raw, active.as_deref(), input.p_bottom);
         let (pressure, flags) = match self.cavitation {
-            Cavitation::None => (raw.clone(), vec![false; grid.n_nodes()]),
+            Cavitation::None => (raw.clone(), vec![false; grid.half_nodes()]),
             Cavitation::Gumbel => {
                 let flags: Vec<bool> = raw.iter().zip(&gas).map(|(p, g)| p < g).collect();
                 let clamped = raw.iter().zip(&gas).map(|(p, g)| p.max(*g)).collect();
                 (clamped, flags)
             }
             Cavitation::Reynolds => {
-                let flags = active.unwrap_or_else(|| vec![false; grid.n_nodes()]);
+                let flags = active.unwrap_or_else(|| vec![false; grid.half_nodes()]);
                 (raw.clone(), flags)
             }
         };
@@ -195,7 +196,7 @@ impl FilmSolver {
         let (min_film, min_film_z) = input.min_film();
         Ok(FilmSolution {
             loads,
-            pressure,
+            pressure: grid.mirror(&pressure),
             min_film,
             min_film_z,
             min_film_theta: input.min_film_theta(),
@@ -222,7 +223,7 @@ impl FilmSolver {
         let mut next = || it.next().unwrap_or_default();
         let mut base = next();
         let (top, bottom) = (next(), next());
-        for i in 0..grid.n_theta {
+        for i in 0..grid.n_half() {
             base[grid.node(i, 0)] = input.p_top;
             base[grid.node(i, grid.n_z - 1)] = input.p_bottom;
         }
@@ -255,7 +256,7 @@ fn relative_residual(
     let g = st.grid;
     let scale = solve::pressure_scale(p, p_ref);
     let mut worst: f64 = 0.0;
-    for i in 0..g.n_theta {
+    for i in 0..g.n_half() {
         for j in 1..g.n_z - 1 {
             let k = g.node(i, j);
             if active.is_some_and(|a| a[k]) {

@@ -30,10 +30,10 @@ pub struct Loads {
     pub force_bottom: f64,
 }
 
-/// Integrates the loads of node field `p` (Pa) and the end flows of node field `p_flow`.
+/// Integrates the loads of half-ring node field `p` (Pa) and the end flows of `p_flow`.
 pub fn integrate(input: &FilmInput, stencil: &Stencil, p: &[f64], p_flow: &[f64]) -> Loads {
     let g = stencil.grid;
-    let (nt, nz) = (g.n_theta, g.n_z);
+    let nz = g.n_z;
     let r = input.radius;
     let mu = input.viscosity;
     let u = input.sliding_speed;
@@ -42,9 +42,9 @@ pub fn integrate(input: &FilmInput, stencil: &Stencil, p: &[f64], p_flow: &[f64]
     let l = input.piston_length;
 
     let mut out = Loads::default();
-    for i in 0..nt {
-        let th = g.theta(i);
-        let cos = th.cos();
+    for i in 0..g.n_half() {
+        let cos = stencil.cos[i];
+        let wr = g.ring_weight(i);
         // Pressure integrals, one column (fixed θ) at a time so that the sum order is fixed.
         let (mut fh, mut mh, mut ft, mut fb) = (0.0, 0.0, 0.0, 0.0);
         for j in 0..nz {
@@ -56,7 +56,7 @@ pub fn integrate(input: &FilmInput, stencil: &Stencil, p: &[f64], p_flow: &[f64]
             ft += pw * (1.0 - z / l);
             fb += pw * (z / l);
         }
-        let a = -cos * r * dth;
+        let a = -cos * r * dth * wr;
         out.force += a * fh;
         out.moment += a * mh;
         out.force_top += a * ft;
@@ -65,22 +65,22 @@ pub fn integrate(input: &FilmInput, stencil: &Stencil, p: &[f64], p_flow: &[f64]
         let (mut ff, mut mf) = (0.0, 0.0);
         for j in 0..nz - 1 {
             let z = (j as f64 + 0.5) * dz;
-            let h = input.film(th, z);
+            let h = input.clearance - input.eccentricity(z) * cos;
             let dpdz = (p[g.node(i, j + 1)] - p[g.node(i, j)]) / dz;
             let tau = -0.5 * h * dpdz - mu * u / h;
             ff += tau;
             mf += tau;
         }
-        out.friction_force += ff * r * dth * dz;
-        out.friction_moment -= mf * r * cos * r * dth * dz;
+        out.friction_force += ff * r * dth * dz * wr;
+        out.friction_moment -= mf * r * cos * r * dth * dz * wr;
 
         let q = |j0: usize, j1: usize, j2: usize, z: f64, sign: f64| {
             let dpdz = sign
                 * (-3.0 * p_flow[g.node(i, j0)] + 4.0 * p_flow[g.node(i, j1)]
                     - p_flow[g.node(i, j2)])
                 / (2.0 * dz);
-            let h = input.film(th, z);
-            (0.5 * u * h - h * h * h / (12.0 * mu) * dpdz) * r * dth
+            let h = input.clearance - input.eccentricity(z) * cos;
+            (0.5 * u * h - h * h * h / (12.0 * mu) * dpdz) * r * dth * wr
         };
         out.flow_top += q(0, 1, 2, 0.0, 1.0);
         out.flow_bottom += q(nz - 1, nz - 2, nz - 3, input.band_end, -1.0);
@@ -88,15 +88,15 @@ pub fn integrate(input: &FilmInput, stencil: &Stencil, p: &[f64], p_flow: &[f64]
     out
 }
 
-/// Area-weighted fraction of the band whose nodes are flagged (trapezoid weights in z).
+/// Area-weighted fraction of the band whose (half-ring) nodes are flagged.
 pub fn flagged_fraction(stencil: &Stencil, flags: &[bool]) -> f64 {
     let g = stencil.grid;
     let nz = g.n_z;
     let mut hit = 0.0;
-    for i in 0..g.n_theta {
+    for i in 0..g.n_half() {
         for j in 0..nz {
             if flags[g.node(i, j)] {
-                hit += if j == 0 || j == nz - 1 { 0.5 } else { 1.0 };
+                hit += g.ring_weight(i) * if j == 0 || j == nz - 1 { 0.5 } else { 1.0 };
             }
         }
     }

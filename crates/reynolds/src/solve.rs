@@ -7,8 +7,10 @@ use crate::grid::Grid;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering,
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
+    SymmetricOrdering,
 };
+pub use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 use rayon::prelude::*;
@@ -55,33 +57,30 @@ fn la(err: impl std::fmt::Debug) -> Error {
 impl DirectSolver {
     /// Builds the pattern (upper triangle, CSC) and its symbolic factorisation.
     pub fn new(grid: Grid) -> Result<Self> {
+        Self::with_threshold(grid, SupernodalThreshold::AUTO)
+    }
+
+    /// As `new`, choosing between the simplicial and supernodal factorisations.
+    pub fn with_threshold(grid: Grid, threshold: SupernodalThreshold) -> Result<Self> {
         let n = grid.n_unknowns();
         let nzi = grid.n_z - 2;
-        let nt = grid.n_theta;
-        // Couplings of each unknown: east (periodic) and north (interior rows only).
-        let mut cols: Vec<Vec<usize>> = (0..n).map(|u| vec![u]).collect();
-        for i in 0..nt {
-            for jj in 0..nzi {
-                let u = i * nzi + jj;
-                let e = ((i + 1) % nt) * nzi + jj;
-                let (r, c) = (u.min(e), u.max(e));
-                cols[c].push(r);
-                if jj + 1 < nzi {
-                    cols[u + 1].push(u);
-                }
-            }
-        }
+        let m = grid.n_half();
+        // Couplings of each unknown with a larger index: east and north.
         let mut col_ptr = Vec::with_capacity(n + 1);
         let mut row_idx = Vec::new();
         col_ptr.push(0);
-        for col in cols.iter_mut() {
-            col.sort_unstable();
-            col.dedup();
-            row_idx.extend_from_slice(col);
+        for c in 0..n {
+            let (i, jj) = (c / nzi, c % nzi);
+            if i > 0 {
+                row_idx.push(c - nzi); // west
+            }
+            if jj > 0 {
+                row_idx.push(c - 1); // south
+            }
+            row_idx.push(c);
             col_ptr.push(row_idx.len());
         }
         let find = |r: usize, c: usize| -> usize {
-            let (r, c) = (r.min(c), r.max(c));
             let s = &row_idx[col_ptr[c]..col_ptr[c + 1]];
             match s.binary_search(&r) {
                 Ok(k) => col_ptr[c] + k,
@@ -89,13 +88,15 @@ impl DirectSolver {
             }
         };
         let mut pos_diag = vec![0; n];
-        let mut pos_east = vec![0; n];
+        let mut pos_east = vec![NONE; n];
         let mut pos_north = vec![NONE; n];
-        for i in 0..nt {
+        for i in 0..m {
             for jj in 0..nzi {
                 let u = i * nzi + jj;
                 pos_diag[u] = find(u, u);
-                pos_east[u] = find(u, ((i + 1) % nt) * nzi + jj);
+                if i + 1 < m {
+                    pos_east[u] = find(u, u + nzi);
+                }
                 if jj + 1 < nzi {
                     pos_north[u] = find(u, u + 1);
                 }
@@ -104,7 +105,11 @@ impl DirectSolver {
         let nnz = row_idx.len();
         let symbolic = {
             let a = SymbolicSparseColMatRef::new_checked(n, n, &col_ptr, None, &row_idx);
-            factorize_symbolic_cholesky(a, Side::Upper, SymmetricOrdering::Amd, Default::default())
+            let params = CholeskySymbolicParams {
+                supernodal_flop_ratio_threshold: threshold,
+                ..Default::default()
+            };
+            factorize_symbolic_cholesky(a, Side::Upper, SymmetricOrdering::Amd, params)
                 .map_err(la)?
         };
         let factor_req =
@@ -147,8 +152,7 @@ impl DirectSolver {
         let nzi = g.n_z - 2;
         let is_active = |i: usize, j: usize| active.is_some_and(|a| a[g.node(i, j)]);
         self.values.iter_mut().for_each(|v| *v = 0.0);
-        for i in 0..g.n_theta {
-            let e = stencil.east(i);
+        for i in 0..g.n_half() {
             for j in 1..g.n_z - 1 {
                 let u = i * nzi + (j - 1);
                 if is_active(i, j) {
@@ -156,7 +160,7 @@ impl DirectSolver {
                     continue;
                 }
                 self.values[self.pos_diag[u]] = stencil.diagonal(i, j);
-                if !is_active(e, j) {
+                if self.pos_east[u] != NONE && !is_active(i + 1, j) {
                     self.values[self.pos_east[u]] = -stencil.a_east(i, j);
                 }
                 if self.pos_north[u] != NONE && !is_active(i, j + 1) {
@@ -246,7 +250,7 @@ impl DirectSolver {
 }
 
 /// Right-hand side (indexed by unknown) for node source `f`, end pressures `p_top`,
-/// `p_bottom`, with the nodes flagged `active` held at `held` (node fields).
+/// `p_bottom`, with the nodes flagged `active` held at `held` (half-ring node fields).
 pub fn rhs(
     stencil: &Stencil,
     f: &[f64],
@@ -255,10 +259,9 @@ pub fn rhs(
     active: Option<(&[bool], &[f64])>,
 ) -> Vec<f64> {
     let g = stencil.grid;
-    let nz = g.n_z;
+    let (m, nz) = (g.n_half(), g.n_z);
     let mut b = vec![0.0; g.n_unknowns()];
-    for i in 0..g.n_theta {
-        let (w, e) = (stencil.west(i), stencil.east(i));
+    for i in 0..m {
         for j in 1..nz - 1 {
             let k = g.node(i, j);
             let u = g.unknown(i, j);
@@ -281,8 +284,12 @@ pub fn rhs(
                         v += a * held[nb];
                     }
                 };
-                couple(g.node(e, j), stencil.a_east(i, j));
-                couple(g.node(w, j), stencil.a_east(w, j));
+                if i + 1 < m {
+                    couple(g.node(i + 1, j), stencil.a_east(i, j));
+                }
+                if i > 0 {
+                    couple(g.node(i - 1, j), stencil.a_east(i - 1, j));
+                }
                 if j + 1 < nz - 1 {
                     couple(g.node(i, j + 1), stencil.a_north(i, j));
                 }
@@ -296,11 +303,11 @@ pub fn rhs(
     b
 }
 
-/// Scatters the unknowns `x` into a full node field with the given end pressures.
+/// Scatters the unknowns `x` into a half-ring node field with the given end pressures.
 pub fn scatter(grid: Grid, x: &[f64], p_top: f64, p_bottom: f64) -> Vec<f64> {
     let nz = grid.n_z;
-    let mut p = vec![0.0; grid.n_nodes()];
-    for i in 0..grid.n_theta {
+    let mut p = vec![0.0; grid.half_nodes()];
+    for i in 0..grid.n_half() {
         p[grid.node(i, 0)] = p_top;
         p[grid.node(i, nz - 1)] = p_bottom;
         for j in 1..nz - 1 {
@@ -352,9 +359,13 @@ pub fn optimal_omega(stencil: &Stencil) -> f64 {
     2.0 / (1.0 + (1.0 - rho * rho).max(0.0).sqrt())
 }
 
-/// Red–black (projected) SOR on the full node field `p` (boundary rows hold the Dirichlet
-/// values; the interior is the initial guess). With `lower`, each update is clamped to
-/// `p >= lower` (Christopherson's projection for the Reynolds cavitation condition).
+/// Grids with at least this many nodes sweep their columns on rayon; below it the task
+/// overhead exceeds the work. Either way each node gets the same arithmetic.
+const PARALLEL_NODES: usize = 16_384;
+
+/// Red–black (projected) SOR on the half-ring node field `p` (boundary rows hold the
+/// Dirichlet values; the interior is the initial guess). With `lower`, each update is
+/// clamped to `p >= lower` (Christopherson's projection for the Reynolds condition).
 ///
 /// Stopping test: with `δ_k` the largest change in sweep `k` and `ρ` the observed
 /// contraction over the last sweeps, the remaining error is estimated as `δ_k ρ/(1−ρ)` and
@@ -367,47 +378,51 @@ pub fn sor(
     opts: SorOptions,
 ) -> Result<SorStats> {
     let g = stencil.grid;
-    let (nt, nz) = (g.n_theta, g.n_z);
+    let (m, nz) = (g.n_half(), g.n_z);
     let omega = opts.omega.unwrap_or_else(|| optimal_omega(stencil));
     let p_ref = p[g.node(0, nz - 1)];
-    let mut history: Vec<f64> = Vec::with_capacity(16);
+    let parallel = g.half_nodes() >= PARALLEL_NODES;
     const WINDOW: usize = 8;
+    let mut history = [0.0_f64; WINDOW + 1];
     let mut upd = vec![0.0; p.len()];
+    // New values of one colour depend on the other colour only: the order of the columns
+    // does not matter, so they may be updated in parallel with identical results.
+    let sweep_column = |pr: &[f64], i: usize, out: &mut [f64], colour: usize| -> f64 {
+        let mut d: f64 = 0.0;
+        let first = 1 + (i + 1 + colour) % 2;
+        for j in (first..nz - 1).step_by(2) {
+            let k = g.node(i, j);
+            let r = f[k] - stencil.apply(pr, i, j);
+            let mut v = pr[k] + omega * r / stencil.diag[k];
+            if let Some(lo) = lower {
+                v = v.max(lo[k]);
+            }
+            d = d.max((v - pr[k]).abs());
+            out[j] = v;
+        }
+        d
+    };
     for it in 1..=opts.max_iter {
         let mut delta: f64 = 0.0;
         for colour in 0..2 {
             let pr: &[f64] = p;
-            // New values of this colour from the other colour only: order-free, so the
-            // columns are updated in parallel with identical results for any thread count.
-            let col_max: Vec<f64> = upd
-                .par_chunks_mut(nz)
-                .enumerate()
-                .map(|(i, out)| {
-                    let mut m: f64 = 0.0;
-                    for j in 1..nz - 1 {
-                        if (i + j) % 2 != colour {
-                            continue;
-                        }
-                        let k = g.node(i, j);
-                        let d = stencil.diagonal(i, j);
-                        let r = f[k] - stencil.apply(pr, i, j);
-                        let mut v = pr[k] + omega * r / d;
-                        if let Some(lo) = lower {
-                            v = v.max(lo[k]);
-                        }
-                        m = m.max((v - pr[k]).abs());
-                        out[j] = v;
-                    }
-                    m
-                })
-                .collect();
-            delta = col_max.iter().fold(delta, |a, &b| a.max(b));
-            for i in 0..nt {
-                for j in 1..nz - 1 {
-                    if (i + j) % 2 == colour {
-                        let k = g.node(i, j);
-                        p[k] = upd[k];
-                    }
+            let chunks = upd[..m * nz].par_chunks_mut(nz);
+            delta = if parallel {
+                chunks
+                    .enumerate()
+                    .map(|(i, out)| sweep_column(pr, i, out, colour))
+                    .reduce(|| delta, f64::max)
+            } else {
+                upd[..m * nz]
+                    .chunks_mut(nz)
+                    .enumerate()
+                    .fold(delta, |a, (i, out)| a.max(sweep_column(pr, i, out, colour)))
+            };
+            for i in 0..m {
+                let first = 1 + (i + 1 + colour) % 2;
+                for j in (first..nz - 1).step_by(2) {
+                    let k = g.node(i, j);
+                    p[k] = upd[k];
                 }
             }
         }
@@ -418,24 +433,21 @@ pub fn sor(
                 residual: delta,
             });
         }
-        let scale = pressure_scale(p, p_ref);
-        let round_off = 64.0 * f64::EPSILON * p.iter().fold(0.0_f64, |a, &v| a.max(v.abs()));
-        if delta <= round_off {
+        history.copy_within(1.., 0);
+        history[WINDOW] = delta;
+        let abs_max = p.iter().fold(0.0_f64, |a, &v| a.max(v.abs()));
+        if delta <= 64.0 * f64::EPSILON * abs_max {
             // Nothing left to change but round-off.
             return Ok(SorStats {
                 iterations: it,
-                error_estimate: delta / scale,
+                error_estimate: 0.0,
                 omega,
             });
         }
-        history.push(delta);
-        if history.len() > WINDOW + 1 {
-            history.remove(0);
-        }
-        if history.len() == WINDOW + 1 {
+        if it > WINDOW {
             let rho = (delta / history[0]).powf(1.0 / WINDOW as f64);
             if rho < 1.0 {
-                let err = delta * rho / (1.0 - rho) / scale;
+                let err = delta * rho / (1.0 - rho) / pressure_scale(p, p_ref);
                 if err <= opts.tol {
                     return Ok(SorStats {
                         iterations: it,
@@ -449,7 +461,7 @@ pub fn sor(
             return Err(Error::Convergence {
                 method: "SOR",
                 iterations: it,
-                residual: delta / scale,
+                residual: delta / pressure_scale(p, p_ref),
             });
         }
     }
