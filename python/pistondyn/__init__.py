@@ -10,14 +10,24 @@ from pistondyn._core import (
     FilmSolution,
     FilmSolver,
     PistondynError,
+    Stepper,
     __version__,
 )
+from pistondyn.case import Case, CaseError
+from pistondyn.simulate import NotSettledWarning, Result, Summary, simulate
 
 __all__ = [
+    "Case",
+    "CaseError",
     "ContactError",
     "ConvergenceError",
     "FilmSolution",
     "FilmSolver",
+    "NotSettledWarning",
     "PistondynError",
+    "Result",
+    "Stepper",
+    "Summary",
     "__version__",
+    "simulate",
 ]

@@ -1,11 +1,15 @@
 //! Python bindings of the `reynolds` kernel: conversion and delegation only.
 
 use numpy::ndarray::Array2;
-use numpy::PyArray2;
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyException, PyValueError};
 use pyo3::prelude::*;
-use reynolds::{Cavitation, Error, FilmInput, Grid, Method, SorOptions};
+use pyo3::types::PyDict;
+use reynolds::{
+    Cavitation, Error, FilmInput, Grid, Method, PistonParams, SorOptions, State, StepInput,
+    StepOutput,
+};
 
 create_exception!(
     pistondyn,
@@ -31,8 +35,8 @@ fn to_py(err: Error) -> PyErr {
     let msg = err.to_string();
     match err {
         Error::InvalidInput { .. } => PyValueError::new_err(msg),
-        Error::Contact { .. } => ContactError::new_err(msg),
-        Error::Convergence { .. } => ConvergenceError::new_err(msg),
+        Error::Contact { .. } | Error::WallContact { .. } => ContactError::new_err(msg),
+        Error::Convergence { .. } | Error::NewtonFailed { .. } => ConvergenceError::new_err(msg),
         Error::LinearAlgebra(_) => PistondynError::new_err(msg),
     }
 }
@@ -237,11 +241,215 @@ impl FilmSolution {
     }
 }
 
+fn count(name: &'static str, v: i64) -> PyResult<usize> {
+    usize::try_from(v).map_err(|_| PyValueError::new_err(format!("{name} = {v}: must be >= 0")))
+}
+
+/// Secondary-dynamics stepper (see `_core.pyi`).
+#[pyclass(name = "Stepper", module = "pistondyn._core")]
+struct PyStepper {
+    inner: reynolds::Stepper,
+}
+
+const OUTPUTS: [&str; 17] = [
+    "e_top",
+    "e_bottom",
+    "v_top",
+    "v_bottom",
+    "force",
+    "moment",
+    "friction_force",
+    "friction_moment",
+    "side_force",
+    "flow_top",
+    "flow_bottom",
+    "min_film",
+    "min_film_z",
+    "cavitated_fraction",
+    "newton_iterations",
+    "factorizations",
+    "residual",
+];
+
+fn output_row(o: &StepOutput) -> [f64; 17] {
+    [
+        o.e_top,
+        o.e_bottom,
+        o.v_top,
+        o.v_bottom,
+        o.force,
+        o.moment,
+        o.friction_force,
+        o.friction_moment,
+        o.side_force,
+        o.flow_top,
+        o.flow_bottom,
+        o.min_film,
+        o.min_film_z,
+        o.cavitated_fraction,
+        o.newton_iterations as f64,
+        o.factorizations as f64,
+        o.residual,
+    ]
+}
+
+#[pymethods]
+impl PyStepper {
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (*, mass, inertia_pin, radius, length, pin_z, cg_z, clearance, viscosity, n_theta=72, n_z=24, cavitation="gumbel"))]
+    fn new(
+        mass: f64,
+        inertia_pin: f64,
+        radius: f64,
+        length: f64,
+        pin_z: f64,
+        cg_z: f64,
+        clearance: f64,
+        viscosity: f64,
+        n_theta: i64,
+        n_z: i64,
+        cavitation: &str,
+    ) -> PyResult<Self> {
+        let params = PistonParams {
+            mass,
+            inertia_pin,
+            radius,
+            length,
+            pin_z,
+            cg_z,
+            clearance,
+            viscosity,
+        };
+        let grid = Grid::new(count("n_theta", n_theta)?, count("n_z", n_z)?).map_err(to_py)?;
+        let cav: Cavitation = cavitation.parse().map_err(to_py)?;
+        let inner = reynolds::Stepper::new(params, grid, cav).map_err(to_py)?;
+        Ok(Self { inner })
+    }
+
+    #[getter]
+    fn state(&self) -> (f64, f64, f64, f64) {
+        let s = self.inner.state();
+        (s.e_top, s.e_bottom, s.v_top, s.v_bottom)
+    }
+
+    #[pyo3(signature = (e_top, e_bottom, v_top=0.0, v_bottom=0.0))]
+    fn set_state(&mut self, e_top: f64, e_bottom: f64, v_top: f64, v_bottom: f64) -> PyResult<()> {
+        self.inner
+            .set_state(State {
+                e_top,
+                e_bottom,
+                v_top,
+                v_bottom,
+            })
+            .map_err(to_py)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (*, crank_angle, dt, sliding_speed, band_end, p_top, p_bottom, axial_force, tan_beta))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        crank_angle: f64,
+        dt: f64,
+        sliding_speed: f64,
+        band_end: f64,
+        p_top: f64,
+        p_bottom: f64,
+        axial_force: f64,
+        tan_beta: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let input = StepInput {
+            crank_angle,
+            dt,
+            sliding_speed,
+            band_end,
+            p_top,
+            p_bottom,
+            axial_force,
+            tan_beta,
+        };
+        let inner = &mut self.inner;
+        let out = py.detach(move || inner.step(&input)).map_err(to_py)?;
+        let d = PyDict::new(py);
+        for (k, v) in OUTPUTS.iter().zip(output_row(&out)) {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    }
+
+    /// Runs many steps in one call (arrays of equal length); GIL released.
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (*, crank_angle, dt, sliding_speed, band_end, p_top, p_bottom, axial_force, tan_beta))]
+    fn run<'py>(
+        &mut self,
+        py: Python<'py>,
+        crank_angle: PyReadonlyArray1<'py, f64>,
+        dt: f64,
+        sliding_speed: PyReadonlyArray1<'py, f64>,
+        band_end: PyReadonlyArray1<'py, f64>,
+        p_top: PyReadonlyArray1<'py, f64>,
+        p_bottom: PyReadonlyArray1<'py, f64>,
+        axial_force: PyReadonlyArray1<'py, f64>,
+        tan_beta: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let cols = [
+            ("crank_angle", crank_angle.as_slice()?),
+            ("sliding_speed", sliding_speed.as_slice()?),
+            ("band_end", band_end.as_slice()?),
+            ("p_top", p_top.as_slice()?),
+            ("p_bottom", p_bottom.as_slice()?),
+            ("axial_force", axial_force.as_slice()?),
+            ("tan_beta", tan_beta.as_slice()?),
+        ];
+        let n = cols[0].1.len();
+        for (name, c) in &cols {
+            if c.len() != n {
+                return Err(PyValueError::new_err(format!(
+                    "{name} has {} entries: all step arrays must have the length of crank_angle ({n})",
+                    c.len()
+                )));
+            }
+        }
+        let inputs: Vec<StepInput> = (0..n)
+            .map(|k| StepInput {
+                crank_angle: cols[0].1[k],
+                dt,
+                sliding_speed: cols[1].1[k],
+                band_end: cols[2].1[k],
+                p_top: cols[3].1[k],
+                p_bottom: cols[4].1[k],
+                axial_force: cols[5].1[k],
+                tan_beta: cols[6].1[k],
+            })
+            .collect();
+        let inner = &mut self.inner;
+        let outs = py.detach(move || inner.run(&inputs)).map_err(to_py)?;
+        let d = PyDict::new(py);
+        for (q, key) in OUTPUTS.iter().enumerate() {
+            let col: Vec<f64> = outs.iter().map(|o| output_row(o)[q]).collect();
+            d.set_item(key, PyArray1::from_vec(py, col))?;
+        }
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        let g = self.inner.grid();
+        format!(
+            "Stepper(n_theta={}, n_z={}, cavitation={:?})",
+            g.n_theta,
+            g.n_z,
+            self.inner.cavitation().name()
+        )
+    }
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<PyFilmSolver>()?;
     m.add_class::<FilmSolution>()?;
+    m.add_class::<PyStepper>()?;
     m.add("PistondynError", py.get_type::<PistondynError>())?;
     m.add("ContactError", py.get_type::<ContactError>())?;
     m.add("ConvergenceError", py.get_type::<ConvergenceError>())?;

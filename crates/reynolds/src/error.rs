@@ -28,6 +28,28 @@ pub enum Error {
         iterations: usize,
         residual: f64,
     },
+    /// The film vanished during a step: the piston touches the bore.
+    #[error(
+        "wall contact at crank angle {:.2}°: film thickness {h_min:.3e} m <= 0 at z = {z:.4e} m \
+         below the crown",
+        crank_angle.to_degrees()
+    )]
+    WallContact {
+        crank_angle: f64,
+        h_min: f64,
+        z: f64,
+    },
+    /// Newton on the step's velocities failed.
+    #[error(
+        "Newton on the piston velocities did not converge at crank angle {:.2}° after \
+         {iterations} iterations (residual {residual:.3e})",
+        crank_angle.to_degrees()
+    )]
+    NewtonFailed {
+        crank_angle: f64,
+        iterations: usize,
+        residual: f64,
+    },
     /// The sparse factorisation failed (the matrix was not positive definite).
     #[error("linear algebra failure: {0}")]
     LinearAlgebra(String),

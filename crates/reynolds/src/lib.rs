@@ -14,6 +14,7 @@ pub mod film;
 pub mod grid;
 pub mod loads;
 pub mod solve;
+pub mod stepper;
 
 pub use cavitation::Cavitation;
 pub use error::{Error, Result};
@@ -21,6 +22,7 @@ pub use film::FilmInput;
 pub use grid::Grid;
 pub use loads::Loads;
 pub use solve::{SorOptions, SorStats};
+pub use stepper::{PistonParams, State, StepInput, StepOutput, Stepper};
 
 use assemble::Stencil;
 use error::invalid;

@@ -1,0 +1,331 @@
+"""Compressor cases: validated, frozen, SI-valued inputs of a simulation.
+
+``Case()`` is the paper's baseline (Kim 2003, Table 1, with the inferences of the project's
+DESIGN §8). Sections: ``piston``, ``bore``, ``crank``, ``oil``, ``operating``, ``numerics``.
+Every value is checked when the case is built; a bad one raises :class:`CaseError` (a
+``ValueError``) naming the dotted field, the value and the rule.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal, TypeAlias
+
+Cavitation: TypeAlias = Literal["none", "gumbel", "reynolds"]
+Settle: TypeAlias = Literal["envelope", "plain"]
+PressureTable: TypeAlias = tuple[tuple[float, float], ...]
+
+
+class CaseError(ValueError):
+    """A case value breaks a rule. ``field`` is the dotted name, ``value`` the bad value."""
+
+    def __init__(self, field: str, value: object, rule: str) -> None:
+        self.field = field
+        self.value = value
+        self.rule = rule
+        super().__init__(f"{field} = {value!r}: {rule}")
+
+
+Check = Callable[[str, Any], None]
+
+
+def _number(name: str, v: Any) -> float:
+    if isinstance(v, bool) or not isinstance(v, int | float):
+        raise CaseError(name, v, "must be a number")
+    x = float(v)
+    if not math.isfinite(x):
+        raise CaseError(name, v, "must be finite")
+    return x
+
+
+def positive(name: str, v: Any) -> None:
+    if _number(name, v) <= 0.0:
+        raise CaseError(name, v, "must be > 0")
+
+
+def non_negative(name: str, v: Any) -> None:
+    if _number(name, v) < 0.0:
+        raise CaseError(name, v, "must be >= 0")
+
+
+def real(name: str, v: Any) -> None:
+    _number(name, v)
+
+
+def between(lo: float, hi: float, *, closed: bool = False) -> Check:
+    def check(name: str, v: Any) -> None:
+        x = _number(name, v)
+        ok = lo <= x <= hi if closed else lo < x < hi
+        if not ok:
+            brackets = "[]" if closed else "()"
+            raise CaseError(name, v, f"must lie in {brackets[0]}{lo}, {hi}{brackets[1]}")
+
+    return check
+
+
+def integer(lo: int, hi: int | None = None, *, even: bool = False) -> Check:
+    def check(name: str, v: Any) -> None:
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise CaseError(name, v, "must be an integer")
+        if v < lo or (hi is not None and v > hi):
+            rng = f">= {lo}" if hi is None else f"in [{lo}, {hi}]"
+            raise CaseError(name, v, f"must be {rng}")
+        if even and v % 2:
+            raise CaseError(name, v, "must be even")
+
+    return check
+
+
+def one_of(*choices: str) -> Check:
+    def check(name: str, v: Any) -> None:
+        if v not in choices:
+            raise CaseError(name, v, "must be one of " + ", ".join(repr(c) for c in choices))
+
+    return check
+
+
+def optional(inner: Check) -> Check:
+    def check(name: str, v: Any) -> None:
+        if v is not None:
+            inner(name, v)
+
+    return check
+
+
+def _pressure_table(name: str, v: Any) -> None:
+    if v is None:
+        return
+    if not isinstance(v, tuple) or len(v) < 2:
+        raise CaseError(name, v, "must be at least two (crank angle rad, pressure Pa) pairs")
+    last = -math.inf
+    for k, row in enumerate(v):
+        if not (isinstance(row, tuple) and len(row) == 2):
+            raise CaseError(f"{name}[{k}]", row, "must be a (crank angle rad, pressure Pa) pair")
+        angle = _number(f"{name}[{k}][0]", row[0])
+        if not (0.0 <= angle < 2.0 * math.pi) or angle <= last:
+            raise CaseError(
+                f"{name}[{k}][0]", row[0], "crank angles must increase within [0, 2π) rad"
+            )
+        last = angle
+        positive(f"{name}[{k}][1]", row[1])
+
+
+def spec(default: Any, unit: str, doc: str, check: Check) -> Any:
+    """A case field: default value, SI unit, one-line meaning, and its rule."""
+    return field(default=default, metadata={"unit": unit, "doc": doc, "check": check})
+
+
+class _Section:
+    """Validates its own fields on construction."""
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):  # type: ignore[arg-type]
+            f.metadata["check"](f"{self._name}.{f.name}", getattr(self, f.name))
+
+    _name = ""
+
+
+@dataclass(frozen=True)
+class Piston(_Section):
+    """The piston (paper Table 1)."""
+
+    _name = "piston"
+    mass: float = spec(0.043, "kg", "piston mass", positive)
+    inertia: float = spec(3.93e-6, "kg·m²", "moment of inertia about the wrist pin", positive)
+    radius: float = spec(11.5e-3, "m", "piston radius R", positive)
+    length: float = spec(22e-3, "m", "piston length L", positive)
+    pin_z: float = spec(11e-3, "m", "wrist pin below the crown", non_negative)
+    clearance: float = spec(4e-6, "m", "radial clearance C", positive)
+    cg_z: float | None = spec(
+        None, "m", "centre of mass below the crown (default: at the pin)", optional(real)
+    )
+
+    @property
+    def cg(self) -> float:
+        """Centre of mass below the crown (m)."""
+        return self.pin_z if self.cg_z is None else self.cg_z
+
+
+@dataclass(frozen=True)
+class Bore(_Section):
+    """The cylinder bore."""
+
+    _name = "bore"
+    length: float = spec(28.85e-3, "m", "bore length below the crown's position at TDC", positive)
+
+
+@dataclass(frozen=True)
+class Crank(_Section):
+    """The crank–slider mechanism."""
+
+    _name = "crank"
+    radius: float = spec(7.5e-3, "m", "crank radius r", positive)
+    rod_length: float = spec(51.4e-3, "m", "connecting-rod length l", positive)
+    pin_offset: float = spec(0.0, "m", "lateral offset d of the wrist pin (+x)", real)
+
+
+@dataclass(frozen=True)
+class Oil(_Section):
+    """The lubricant."""
+
+    _name = "oil"
+    viscosity: float = spec(5e-3, "Pa·s", "dynamic viscosity μ", positive)
+
+
+@dataclass(frozen=True)
+class Operating(_Section):
+    """The operating point: speed and the refrigerant cycle pressures."""
+
+    _name = "operating"
+    speed: float = spec(60.0, "Hz", "crank speed", positive)
+    suction_pressure: float = spec(114.8e3, "Pa", "suction (crankcase) pressure", positive)
+    discharge_pressure: float = spec(1469.8e3, "Pa", "discharge pressure", positive)
+    polytropic_exponent: float = spec(
+        1.10, "-", "polytropic exponent n", between(1.0, 2.0, closed=True)
+    )
+    clearance_volume_ratio: float = spec(
+        0.03, "-", "clearance volume over swept volume", between(0.0, 1.0)
+    )
+    pressure_table: PressureTable | None = spec(
+        None,
+        "rad, Pa",
+        "measured cylinder pressure: (crank angle from TDC, pressure) pairs; replaces the ideal cycle",
+        _pressure_table,
+    )
+
+
+@dataclass(frozen=True)
+class Numerics(_Section):
+    """Grid, time step, models and the settling controls."""
+
+    _name = "numerics"
+    n_theta: int = spec(
+        72, "-", "film grid nodes around the piston (even)", integer(8, 4096, even=True)
+    )
+    n_z: int = spec(24, "-", "film grid nodes along the wetted band", integer(4, 4096))
+    steps_per_cycle: int = spec(360, "-", "crank steps per revolution", integer(36, 100_000))
+    cavitation: Cavitation = spec(
+        "gumbel", "-", "cavitation model", one_of("none", "gumbel", "reynolds")
+    )
+    solver: Literal["direct"] = spec("direct", "-", "film solver of the stepper", one_of("direct"))
+    periodic_tol: float = spec(
+        1e-4,
+        "-",
+        "settled when the distance to the periodic orbit is below tol·C",
+        between(0.0, 0.1),
+    )
+    max_cycles: int = spec(400, "-", "cap on simulated cycles", integer(1, 1_000_000))
+    settle: Settle = spec(
+        "envelope",
+        "-",
+        "settled-state solver: 'envelope' or 'plain' cycling",
+        one_of("envelope", "plain"),
+    )
+    initial_e_top: float = spec(0.0, "m", "initial lateral displacement at the crown", real)
+    initial_e_bottom: float = spec(
+        0.0, "m", "initial lateral displacement at the skirt bottom", real
+    )
+
+
+SECTIONS: dict[str, type[_Section]] = {
+    "piston": Piston,
+    "bore": Bore,
+    "crank": Crank,
+    "oil": Oil,
+    "operating": Operating,
+    "numerics": Numerics,
+}
+
+
+@dataclass(frozen=True)
+class Case:
+    """A compressor design, operating point and numerics. Defaults: the paper's baseline."""
+
+    piston: Piston = field(default_factory=Piston)
+    bore: Bore = field(default_factory=Bore)
+    crank: Crank = field(default_factory=Crank)
+    oil: Oil = field(default_factory=Oil)
+    operating: Operating = field(default_factory=Operating)
+    numerics: Numerics = field(default_factory=Numerics)
+
+    def __post_init__(self) -> None:
+        for name, cls in SECTIONS.items():
+            if not isinstance(getattr(self, name), cls):
+                raise CaseError(name, getattr(self, name), f"must be a {cls.__name__}")
+        p, b, c, o, n = self.piston, self.bore, self.crank, self.operating, self.numerics
+        if p.pin_z > p.length:
+            raise CaseError("piston.pin_z", p.pin_z, f"must lie on the piston, in [0, {p.length}]")
+        if not 0.0 <= p.cg <= p.length:
+            raise CaseError("piston.cg_z", p.cg_z, f"must lie on the piston, in [0, {p.length}]")
+        if p.inertia <= p.mass * (p.cg - p.pin_z) ** 2:
+            raise CaseError(
+                "piston.inertia",
+                p.inertia,
+                "must exceed mass·(cg_z − pin_z)² (inertia about the centre of mass > 0)",
+            )
+        if p.clearance >= 0.1 * p.radius:
+            raise CaseError(
+                "piston.clearance", p.clearance, f"must be < 0.1·radius = {0.1 * p.radius}"
+            )
+        if c.rod_length <= c.radius + abs(c.pin_offset):
+            raise CaseError(
+                "crank.rod_length",
+                c.rod_length,
+                f"must exceed crank.radius + |crank.pin_offset| = {c.radius + abs(c.pin_offset)}",
+            )
+        if b.length < p.length:
+            raise CaseError(
+                "bore.length",
+                b.length,
+                f"must be >= piston.length = {p.length} (the bore holds the piston at TDC)",
+            )
+        from pistondyn.kinematics import stroke
+
+        s = stroke(c)
+        if b.length - s < 0.05 * p.length:
+            raise CaseError(
+                "bore.length",
+                b.length,
+                f"must exceed the stroke {s:.6g} m by 5 % of the piston length "
+                "(else the piston nearly leaves the bore at BDC)",
+            )
+        if o.discharge_pressure <= o.suction_pressure:
+            raise CaseError(
+                "operating.discharge_pressure",
+                o.discharge_pressure,
+                f"must exceed operating.suction_pressure = {o.suction_pressure}",
+            )
+        for name, e in (
+            ("initial_e_top", n.initial_e_top),
+            ("initial_e_bottom", n.initial_e_bottom),
+        ):
+            if abs(e) >= p.clearance:
+                raise CaseError(
+                    f"numerics.{name}", e, f"|e| must be < piston.clearance = {p.clearance}"
+                )
+
+    def replace(self, changes: Mapping[str, Any]) -> Case:
+        """A new case with dotted fields changed, e.g. ``{"oil.viscosity": 7e-3}``."""
+        sections: dict[str, dict[str, Any]] = {}
+        for key, value in changes.items():
+            section, _, name = key.partition(".")
+            if section not in SECTIONS:
+                raise CaseError(key, value, "unknown section; one of " + ", ".join(SECTIONS))
+            names = {f.name for f in dataclasses.fields(SECTIONS[section])}
+            if name not in names:
+                raise CaseError(
+                    key, value, f"unknown field of {section}; one of " + ", ".join(sorted(names))
+                )
+            sections.setdefault(section, {})[name] = value
+        updated = {s: dataclasses.replace(getattr(self, s), **kv) for s, kv in sections.items()}
+        return dataclasses.replace(self, **updated)
+
+    def get(self, key: str) -> Any:
+        """The value of a dotted field."""
+        section, _, name = key.partition(".")
+        if section not in SECTIONS or not hasattr(getattr(self, section), name):
+            raise KeyError(key)
+        return getattr(getattr(self, section), name)
