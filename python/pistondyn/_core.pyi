@@ -11,6 +11,7 @@ __all__ = [
     "FilmSolution",
     "FilmSolver",
     "PistondynError",
+    "Stepper",
     "__version__",
 ]
 
@@ -130,3 +131,72 @@ class FilmSolver:
         the crown, ``p_bottom`` at ``band_end``. Moments are about ``pin_z`` (m below the
         crown). Releases the GIL. Raises ``ValueError`` naming the argument for bad input.
         """
+
+@final
+class Stepper:
+    """Secondary-dynamics stepper of DESIGN §7 (SI units).
+
+    Holds the piston state ``(e_top, e_bottom, v_top, v_bottom)`` (m, m/s; ``+x`` the thrust
+    side) and a film solver on an ``n_theta × n_z`` grid. Each step holds the positions,
+    solves the film once (one factorisation, three right-hand sides superposed) and finds
+    the new velocities by Newton on the equations of motion; then ``e += v dt``.
+    ``inertia_pin`` is about the wrist pin; ``cg_z`` and ``pin_z`` are below the crown.
+    """
+
+    def __new__(
+        cls,
+        *,
+        mass: float,
+        inertia_pin: float,
+        radius: float,
+        length: float,
+        pin_z: float,
+        cg_z: float,
+        clearance: float,
+        viscosity: float,
+        n_theta: int = 72,
+        n_z: int = 24,
+        cavitation: Literal["none", "gumbel", "reynolds"] = "gumbel",
+    ) -> Self: ...
+    @property
+    def state(self) -> tuple[float, float, float, float]:
+        """``(e_top, e_bottom, v_top, v_bottom)`` (m, m/s)."""
+    def set_state(
+        self, e_top: float, e_bottom: float, v_top: float = 0.0, v_bottom: float = 0.0
+    ) -> None:
+        """Set the state; ``|e|`` must be below the clearance."""
+    def step(
+        self,
+        *,
+        crank_angle: float,
+        dt: float,
+        sliding_speed: float,
+        band_end: float,
+        p_top: float,
+        p_bottom: float,
+        axial_force: float,
+        tan_beta: float,
+    ) -> dict[str, float]:
+        """Advance one step; inputs are those at the end of the step.
+
+        ``axial_force`` is ``F_gas − m a`` (N, ``+z``); the rod's lateral force is
+        ``T_x = −(axial_force + F_f) tan_beta``. Returns the state after the step, the film
+        loads (``force``, ``moment``, ``friction_force``, ``friction_moment``), ``side_force``,
+        the flows relative to the bore (``flow_top``, ``flow_bottom``), ``min_film``,
+        ``min_film_z``, ``cavitated_fraction``, ``newton_iterations``, ``factorizations`` and
+        ``residual``. Raises ``ContactError`` (film vanished) or ``ConvergenceError``.
+        """
+    def run(
+        self,
+        *,
+        crank_angle: npt.NDArray[np.float64],
+        dt: float,
+        sliding_speed: npt.NDArray[np.float64],
+        band_end: npt.NDArray[np.float64],
+        p_top: npt.NDArray[np.float64],
+        p_bottom: npt.NDArray[np.float64],
+        axial_force: npt.NDArray[np.float64],
+        tan_beta: npt.NDArray[np.float64],
+    ) -> dict[str, npt.NDArray[np.float64]]:
+        """Advance over equal-length arrays of step inputs in one call (GIL released);
+        returns the outputs of ``step`` as arrays."""

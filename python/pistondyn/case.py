@@ -192,7 +192,7 @@ class Operating(_Section):
     pressure_table: PressureTable | None = spec(
         None,
         "rad, Pa",
-        "measured cylinder pressure: (crank angle from TDC, pressure) pairs; replaces the ideal cycle",
+        "measured (crank angle from TDC, pressure) pairs, replacing the ideal cycle",
         _pressure_table,
     )
 
@@ -203,9 +203,9 @@ class Numerics(_Section):
 
     _name = "numerics"
     n_theta: int = spec(
-        72, "-", "film grid nodes around the piston (even)", integer(8, 4096, even=True)
+        48, "-", "film grid nodes around the piston (even)", integer(8, 4096, even=True)
     )
-    n_z: int = spec(24, "-", "film grid nodes along the wetted band", integer(4, 4096))
+    n_z: int = spec(16, "-", "film grid nodes along the wetted band", integer(4, 4096))
     steps_per_cycle: int = spec(360, "-", "crank steps per revolution", integer(36, 100_000))
     cavitation: Cavitation = spec(
         "gumbel", "-", "cavitation model", one_of("none", "gumbel", "reynolds")
@@ -230,7 +230,7 @@ class Numerics(_Section):
     )
 
 
-SECTIONS: dict[str, type[_Section]] = {
+SECTIONS: dict[str, type[Any]] = {
     "piston": Piston,
     "bore": Bore,
     "crank": Crank,

@@ -78,9 +78,9 @@ def motion(c: Crank, speed_hz: float, phi: Array) -> Motion:
     w = 2.0 * math.pi * speed_hz
     psi0 = tdc_angle(c)
     psi = np.asarray(phi, dtype=float) + psi0
-    r, l, d = c.radius, c.rod_length, c.pin_offset
+    r, rod, d = c.radius, c.rod_length, c.pin_offset
     q = r * np.sin(psi) - d
-    root = np.sqrt(l**2 - q**2)
+    root = np.sqrt(rod**2 - q**2)
     dq = r * np.cos(psi)
     # y = r cos ψ + √(l² − q²); y' and y'' with respect to ψ.
     dy = -r * np.sin(psi) - q * dq / root

@@ -133,7 +133,9 @@ class CycleMap:
         p = case.piston
         self.case = case
         self.steps = n.steps_per_cycle
-        self.phi = (np.arange(self.steps) + 1.0) * (2.0 * math.pi / self.steps)
+        self.phi: Array = (np.arange(self.steps, dtype=np.float64) + 1.0) * (
+            2.0 * math.pi / self.steps
+        )
         self.dt = 1.0 / (case.operating.speed * self.steps)
         self.drive: Drive = drive(case, self.phi)
         self.stepper = _core.Stepper(
@@ -248,12 +250,12 @@ class _Settler:
         return out, True, multipliers, msg
 
     def confirm(
-        self, out: dict[str, Array], end: tuple[float, float, float, float]
+        self, out: dict[str, Array], end: tuple[float, float, float, float], dist: float
     ) -> tuple[dict[str, Array], tuple[float, float, float, float], float]:
         """One plain cycle from the end of ``out``; its orbit must repeat ``out``'s."""
         out2, end2 = self.run(end)
         perr = float(np.max(np.abs(_orbit(out2) - _orbit(out)))) / self.c
-        self.report("confirm", perr, math.nan)
+        self.report("confirm", perr, dist)
         return out2, end2, perr
 
     def plain(
@@ -310,7 +312,7 @@ class _Settler:
                 if not fresh:
                     jac, fresh, broyden = self.jacobian(x, v, px), True, 0
                     continue
-                out2, end2, perr = self.confirm(out, end)
+                out2, end2, perr = self.confirm(out, end, dist)
                 if perr < self.tol:
                     return self.finish(out2, jac, dist)
                 x, v, out, end = px, np.array(end[2:]), out2, end2

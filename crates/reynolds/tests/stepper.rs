@@ -1,0 +1,219 @@
+//! The stepper against the film kernel's squeeze damping and its own load integrals.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use reynolds::{
+    Cavitation, Error, FilmInput, FilmSolver, Grid, Method, PistonParams, State, StepInput, Stepper,
+};
+
+fn piston() -> PistonParams {
+    PistonParams {
+        mass: 0.043,
+        inertia_pin: 3.93e-6,
+        radius: 11.5e-3,
+        length: 22e-3,
+        pin_z: 11e-3,
+        cg_z: 11e-3,
+        clearance: 4e-6,
+        viscosity: 5e-3,
+    }
+}
+
+fn still(tan_beta: f64, axial_force: f64) -> StepInput {
+    StepInput {
+        crank_angle: 1.0,
+        dt: 1.0 / (60.0 * 360.0),
+        sliding_speed: 0.0,
+        band_end: 22e-3,
+        p_top: 2e5,
+        p_bottom: 2e5,
+        axial_force,
+        tan_beta,
+    }
+}
+
+/// Under a constant side force at the pin and no sliding, the velocity after one step is
+/// the squeeze film's terminal velocity `D v = Q` (the inertia is negligible), with `D` the
+/// kernel's damping matrix and `Q = T_x (1 − z_p/L, z_p/L)` the generalised force.
+#[test]
+fn terminal_velocity_matches_the_squeeze_damping_matrix() {
+    let p = piston();
+    let grid = Grid::new(48, 16).unwrap();
+    let mut st = Stepper::new(p, grid, Cavitation::None).unwrap();
+    let e = (0.2 * p.clearance, -0.1 * p.clearance);
+    st.set_state(State {
+        e_top: e.0,
+        e_bottom: e.1,
+        v_top: 0.0,
+        v_bottom: 0.0,
+    })
+    .unwrap();
+    let input = still(-0.05, 400.0); // T_x = −400 · (−0.05) = 20 N toward +x
+    let out = st.step(&input).unwrap();
+    let tx = -(400.0 + out.friction_force) * -0.05;
+    assert!((out.side_force - tx).abs() < 1e-12 * tx.abs());
+
+    let film = FilmInput {
+        radius: p.radius,
+        clearance: p.clearance,
+        viscosity: p.viscosity,
+        piston_length: p.length,
+        band_end: input.band_end,
+        pin_z: p.pin_z,
+        e_top: e.0,
+        e_bottom: e.1,
+        de_top: 0.0,
+        de_bottom: 0.0,
+        sliding_speed: 0.0,
+        p_top: input.p_top,
+        p_bottom: input.p_bottom,
+    };
+    let d = FilmSolver::new(grid, Cavitation::None, Method::Direct)
+        .unwrap()
+        .squeeze_damping(&film)
+        .unwrap();
+    let s = p.pin_z / p.length;
+    let q = [out.side_force * (1.0 - s), out.side_force * s];
+    let det = d[0][0] * d[1][1] - d[0][1] * d[1][0];
+    let v = [
+        (d[1][1] * q[0] - d[0][1] * q[1]) / det,
+        (-d[1][0] * q[0] + d[0][0] * q[1]) / det,
+    ];
+    // The mass term m v/dt is about 1e-4 of the damping term D v here.
+    for (got, want) in [(out.v_top, v[0]), (out.v_bottom, v[1])] {
+        assert!(
+            (got - want).abs() < 2e-3 * want.abs().max(v[0].abs()),
+            "{got} vs {want}"
+        );
+    }
+    assert!(
+        out.v_top > 0.0,
+        "a push toward +x moves the piston toward +x"
+    );
+    assert!(out.residual < 1e-9);
+}
+
+/// The stepper's load functionals equal the kernel's integrals of the same field.
+#[test]
+fn stepper_loads_equal_film_solver_loads() {
+    let p = piston();
+    let grid = Grid::new(48, 16).unwrap();
+    for cav in [Cavitation::None, Cavitation::Gumbel, Cavitation::Reynolds] {
+        let mut st = Stepper::new(p, grid, cav).unwrap();
+        let (et, eb) = (0.3 * p.clearance, -0.2 * p.clearance);
+        st.set_state(State {
+            e_top: et,
+            e_bottom: eb,
+            v_top: 0.0,
+            v_bottom: 0.0,
+        })
+        .unwrap();
+        let input = StepInput {
+            crank_angle: 4.0,
+            dt: 1.0 / (60.0 * 360.0),
+            sliding_speed: -2.5,
+            band_end: 20e-3,
+            p_top: 9e5,
+            p_bottom: 1.148e5,
+            axial_force: 300.0,
+            tan_beta: -0.06,
+        };
+        let out = st.step(&input).unwrap();
+        let film = FilmInput {
+            radius: p.radius,
+            clearance: p.clearance,
+            viscosity: p.viscosity,
+            piston_length: p.length,
+            band_end: input.band_end,
+            pin_z: p.pin_z,
+            e_top: et,
+            e_bottom: eb,
+            de_top: out.v_top,
+            de_bottom: out.v_bottom,
+            sliding_speed: input.sliding_speed,
+            p_top: input.p_top,
+            p_bottom: input.p_bottom,
+        };
+        let sol = FilmSolver::new(grid, cav, Method::Direct)
+            .unwrap()
+            .solve(&film)
+            .unwrap();
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-30);
+        assert!(
+            rel(out.force, sol.loads.force) < 1e-7,
+            "{cav:?}: {} vs {}",
+            out.force,
+            sol.loads.force
+        );
+        assert!(rel(out.moment, sol.loads.moment) < 1e-7, "{cav:?}");
+        assert!(
+            rel(out.friction_force, sol.loads.friction_force) < 1e-7,
+            "{cav:?}"
+        );
+        assert!(
+            rel(out.friction_moment, sol.loads.friction_moment) < 1e-7,
+            "{cav:?}"
+        );
+        assert!(
+            rel(out.flow_bottom, sol.loads.flow_bottom) < 1e-7,
+            "{cav:?}"
+        );
+        // Side force balanced by the film (negligible inertia).
+        assert!(
+            (out.side_force + out.force).abs() < 1e-2 * out.side_force.abs(),
+            "{cav:?}"
+        );
+    }
+}
+
+#[test]
+fn contact_is_reported_at_the_crank_angle() {
+    let p = piston();
+    let mut st = Stepper::new(p, Grid::new(24, 8).unwrap(), Cavitation::Gumbel).unwrap();
+    st.set_state(State {
+        e_top: 0.999 * p.clearance,
+        e_bottom: 0.0,
+        v_top: 0.0,
+        v_bottom: 0.0,
+    })
+    .unwrap();
+    // A mega-newton side force toward +x carries the crown past the wall within a step.
+    let mut input = still(0.05, -2e7);
+    input.crank_angle = 0.5;
+    st.step(&input).unwrap();
+    let err = st.step(&input).unwrap_err();
+    assert!(matches!(err, Error::WallContact { .. }), "{err:?}");
+    assert!(err.to_string().contains("28.65°"), "{err}");
+}
+
+#[test]
+fn bad_piston_parameters_are_typed_errors() {
+    let mut p = piston();
+    p.pin_z = 0.03;
+    let e = Stepper::new(p, Grid::new(24, 8).unwrap(), Cavitation::Gumbel).unwrap_err();
+    assert!(matches!(e, Error::InvalidInput { name: "pin_z", .. }));
+    let mut p = piston();
+    p.cg_z = 0.0;
+    p.inertia_pin = 1e-9;
+    let e = Stepper::new(p, Grid::new(24, 8).unwrap(), Cavitation::Gumbel).unwrap_err();
+    assert!(matches!(
+        e,
+        Error::InvalidInput {
+            name: "inertia_pin",
+            ..
+        }
+    ));
+    let mut st = Stepper::new(piston(), Grid::new(24, 8).unwrap(), Cavitation::Gumbel).unwrap();
+    let e = st
+        .set_state(State {
+            e_top: 5e-6,
+            ..State::default()
+        })
+        .unwrap_err();
+    assert!(matches!(e, Error::InvalidInput { name: "e_top", .. }));
+    let mut bad = still(0.0, 0.0);
+    bad.dt = 0.0;
+    assert!(matches!(
+        st.step(&bad),
+        Err(Error::InvalidInput { name: "dt", .. })
+    ));
+}
