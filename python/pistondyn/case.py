@@ -10,8 +10,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Literal, TypeAlias
 
 Cavitation: TypeAlias = Literal["none", "gumbel", "reynolds"]
@@ -323,9 +325,89 @@ class Case:
         updated = {s: dataclasses.replace(getattr(self, s), **kv) for s, kv in sections.items()}
         return dataclasses.replace(self, **updated)
 
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """Nested plain values (``None`` fields left out), the TOML layout."""
+        out: dict[str, dict[str, Any]] = {}
+        for name in SECTIONS:
+            sec = getattr(self, name)
+            values = {}
+            for f in dataclasses.fields(sec):
+                v = getattr(sec, f.name)
+                if v is None:
+                    continue
+                values[f.name] = [list(row) for row in v] if isinstance(v, tuple) else v
+            out[name] = values
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Case:
+        """A case from nested values; unknown sections or fields are errors."""
+        if not isinstance(data, Mapping):
+            raise CaseError("<case>", data, "must be a table of sections")
+        changes: dict[str, Any] = {}
+        for section, values in data.items():
+            if section not in SECTIONS:
+                raise CaseError(section, values, "unknown section; one of " + ", ".join(SECTIONS))
+            if not isinstance(values, Mapping):
+                raise CaseError(section, values, "must be a table of fields")
+            for name, value in values.items():
+                if name == "pressure_table" and isinstance(value, list):
+                    value = tuple(tuple(r) if isinstance(r, list) else r for r in value)
+                changes[f"{section}.{name}"] = value
+        return cls().replace(changes)
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Case:
+        """Read a case file. Errors name the file, the dotted field, the value and the rule."""
+        p = Path(path)
+        try:
+            text = p.read_text(encoding="utf-8")
+        except OSError as err:
+            raise CaseError(str(p), None, f"cannot read the case file ({err.strerror})") from err
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as err:
+            raise CaseError(str(p), None, f"malformed TOML: {err}") from err
+        try:
+            return cls.from_dict(data)
+        except CaseError as err:
+            raise CaseError(f"{p}: {err.field}", err.value, err.rule) from err
+
+    def to_toml(self, path: str | Path | None = None) -> str:
+        """Write (and return) the case as TOML, one comment line per field with its unit."""
+        lines = ["# pistondyn case file: SI units (m, kg, s, Pa, Hz)."]
+        for name, cls in SECTIONS.items():
+            sec = getattr(self, name)
+            lines += ["", f"[{name}]"]
+            for f in dataclasses.fields(cls):
+                v = getattr(sec, f.name)
+                lines.append(f"# {f.metadata['doc']} ({f.metadata['unit']})")
+                if v is None:
+                    lines.append(f"# {f.name} = (unset)")
+                    continue
+                lines.append(f"{f.name} = {_toml_value(v)}")
+        text = "\n".join(lines) + "\n"
+        if path is not None:
+            Path(path).write_text(text, encoding="utf-8")
+        return text
+
     def get(self, key: str) -> Any:
         """The value of a dotted field."""
         section, _, name = key.partition(".")
         if section not in SECTIONS or not hasattr(getattr(self, section), name):
             raise KeyError(key)
         return getattr(getattr(self, section), name)
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return repr(v)  # shortest repr: reads back to the same float
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, tuple | list):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {v!r} to TOML")
