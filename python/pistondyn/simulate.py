@@ -14,11 +14,15 @@ estimated distance to the fixed point, ``|(J − I)⁻¹ d|`` with a finite-diff
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
 import time
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
@@ -26,6 +30,9 @@ import numpy.typing as npt
 from pistondyn import _core
 from pistondyn.case import Case
 from pistondyn.kinematics import Drive, drive
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 Array = npt.NDArray[np.float64]
 Progress = Callable[["CycleReport"], None]
@@ -123,6 +130,112 @@ class Result:
             max_eccentricity_ratio=float(np.max(ecc)),
             cycles=self.cycles,
         )
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """The per-step series as a DataFrame; column names carry SI units."""
+        return _result_to_dataframe(self)
+
+    def save(self, path: str | Path) -> None:
+        """Write the result to ``path`` (NumPy ``.npz``; the case stored as TOML)."""
+        _save(self, path)
+
+    @staticmethod
+    def load(path: str | Path) -> Result:
+        """Read a result written by :meth:`save`; the round trip is exact."""
+        return _load(path)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Result):
+            return NotImplemented
+        for f in dataclasses.fields(self):
+            a, b = getattr(self, f.name), getattr(other, f.name)
+            if isinstance(a, np.ndarray):
+                if not np.array_equal(a, b, equal_nan=True):
+                    return False
+            elif f.name in ("periodicity_history", "distance_history") or f.name == "multipliers":
+                if not np.array_equal(np.asarray(a), np.asarray(b), equal_nan=True):
+                    return False
+            elif a != b:
+                return False
+        return True
+
+    __hash__ = None  # type: ignore[assignment]
+
+
+# Per-step series: (attribute, column name with its SI unit).
+COLUMNS: tuple[tuple[str, str], ...] = (
+    ("crank_angle", "crank_angle_rad"),
+    ("displacement", "displacement_m"),
+    ("velocity", "sliding_speed_m_s"),
+    ("cylinder_pressure", "cylinder_pressure_Pa"),
+    ("band_end", "band_end_m"),
+    ("side_force", "side_force_T_x_N"),
+    ("force", "film_force_F_h_N"),
+    ("moment", "film_moment_M_h_N_m"),
+    ("friction_force", "friction_force_F_f_N"),
+    ("friction_moment", "friction_moment_M_f_N_m"),
+    ("e_top", "e_crown_m"),
+    ("e_pin", "e_pin_m"),
+    ("e_boundary", "e_boundary_B_m"),
+    ("e_bottom", "e_skirt_bottom_m"),
+    ("v_top", "v_crown_m_s"),
+    ("v_bottom", "v_skirt_bottom_m_s"),
+    ("min_film", "min_film_m"),
+    ("flow_top", "flow_crown_vs_bore_m3_s"),
+    ("flow_bottom", "flow_band_end_vs_bore_m3_s"),
+    ("leakage", "leakage_m3_s"),
+    ("inflow", "inflow_m3_s"),
+    ("friction_power", "friction_power_W"),
+    ("newton_iterations", "newton_iterations"),
+)
+
+
+def _result_to_dataframe(r: Result) -> pd.DataFrame:
+    import pandas as pd
+
+    data = {col: getattr(r, attr) for attr, col in COLUMNS}
+    df = pd.DataFrame(data)
+    df.insert(1, "crank_angle_deg", np.degrees(r.crank_angle))
+    return df
+
+
+def _save(r: Result, path: str | Path) -> None:
+    meta = {
+        "case": r.case.to_toml(),
+        "converged": r.converged,
+        "cycles": r.cycles,
+        "periodicity_history": r.periodicity_history,
+        "distance_history": r.distance_history,
+        "multipliers": [[m.real, m.imag] for m in r.multipliers],
+        "stable": r.stable,
+        "message": r.message,
+        "wall_time": r.wall_time,
+    }
+    arrays = {attr: getattr(r, attr) for attr, _ in COLUMNS}
+    with Path(path).open("wb") as fh:
+        np.savez_compressed(fh, meta=np.array(json.dumps(meta)), **arrays)
+
+
+def _load(path: str | Path) -> Result:
+    import tomllib
+
+    with np.load(Path(path), allow_pickle=False) as z:
+        meta = json.loads(str(z["meta"]))
+        arrays = {attr: np.array(z[attr]) for attr, _ in COLUMNS}
+    case = Case.from_dict(tomllib.loads(meta["case"]))
+    m = meta["multipliers"]
+    return Result(
+        case=case,
+        converged=meta["converged"],
+        cycles=meta["cycles"],
+        periodicity_history=meta["periodicity_history"],
+        distance_history=meta["distance_history"],
+        multipliers=(complex(*m[0]), complex(*m[1])),
+        stable=meta["stable"],
+        message=meta["message"],
+        wall_time=meta["wall_time"],
+        **arrays,
+    )
 
 
 class CycleMap:
