@@ -19,7 +19,7 @@ build: $(BIN)/maturin
 setup: build
 
 demo: build
-	$(BIN)/python -m pistondyn
+	$(BIN)/pistondyn run --out out
 
 lint: build
 	cargo fmt --all --check

@@ -15,6 +15,7 @@ from pistondyn._core import (
 )
 from pistondyn.case import Case, CaseError
 from pistondyn.simulate import NotSettledWarning, Result, Summary, simulate
+from pistondyn.sweep import sweep  # the function; the module stays importable by name
 
 __all__ = [
     "Case",
@@ -30,4 +31,5 @@ __all__ = [
     "Summary",
     "__version__",
     "simulate",
+    "sweep",
 ]

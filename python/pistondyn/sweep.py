@@ -12,6 +12,7 @@ import hashlib
 import itertools
 import json
 import math
+import multiprocessing
 import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -207,7 +208,11 @@ def sweep(
             finished(i, status, outcome)
     else:
         workers = min(jobs or os.cpu_count() or 1, len(pending))
-        pool = ProcessPoolExecutor(max_workers=workers)
+        # Spawned, not forked: a fork would inherit the parent's rayon pool without its
+        # threads and hang in the first parallel solve.
+        pool = ProcessPoolExecutor(
+            max_workers=workers, mp_context=multiprocessing.get_context("spawn")
+        )
         try:
             todo: dict[Future[tuple[str, Result | str]], int] = {
                 pool.submit(_run, cases[i]): i for i in pending

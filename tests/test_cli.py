@@ -1,0 +1,204 @@
+"""The engineer's tool end to end: CLI runs, sweeps (resume, Dask), bad files, save/load."""
+
+from __future__ import annotations
+
+import json
+import struct
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from pistondyn import Case, Result, simulate
+from pistondyn.sweep import sweep
+
+COARSE = {"numerics.n_theta": 24, "numerics.n_z": 8}
+
+
+def pistondyn(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "pistondyn", *args], capture_output=True, text=True, cwd=cwd
+    )
+
+
+def png_size(path: Path) -> tuple[int, int]:
+    head = path.read_bytes()[:24]
+    assert head[:8] == b"\x89PNG\r\n\x1a\n"
+    w, h = struct.unpack(">II", head[16:24])
+    return w, h
+
+
+@pytest.fixture(scope="module")
+def coarse_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("cases") / "coarse.toml"
+    Case().replace(COARSE).to_toml(path)
+    return path
+
+
+def test_run_writes_summary_series_and_figures(coarse_file: Path, tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    res = pistondyn("run", str(coarse_file), "--out", str(out))
+    assert res.returncode == 0, res.stderr
+    assert "friction power" in res.stdout and "cm³/h" in res.stdout and "µm" in res.stdout
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["converged"] is True
+    assert summary["oil_leakage_cm3_h"] == pytest.approx(summary["oil_leakage_m3_s"] * 3.6e9)
+    df = pd.read_csv(out / "cycle.csv")
+    assert len(df) == 360
+    for col in ("crank_angle_deg", "side_force_T_x_N", "film_force_F_h_N", "e_pin_m", "min_film_m"):
+        assert col in df.columns
+    # The series match the summary: mean friction power, minimum film.
+    assert df["friction_power_W"].mean() == pytest.approx(summary["friction_power_W"], rel=1e-9)
+    assert df["min_film_m"].min() == pytest.approx(summary["min_film_m"], rel=1e-12)
+    for name in ("orbit", "side_force", "moments", "cylinder_pressure"):
+        assert png_size(out / f"{name}.png") == (880, 495)
+    assert png_size(out / "film_maps.png") == (1100, 462)
+    assert Case.from_toml(out / "case.toml") == Case().replace(COARSE)
+
+
+def test_help_documents_every_command() -> None:
+    for cmd in ([], ["run"], ["sweep"], ["paper"]):
+        res = pistondyn(*cmd, "--help")
+        assert res.returncode == 0
+        assert "--out" in res.stdout or cmd == []
+    assert "--vary" in pistondyn("sweep", "--help").stdout
+    assert "--dask" in pistondyn("sweep", "--help").stdout
+
+
+BAD_FILES = {
+    "negative viscosity": ("[oil]\nviscosity = -5e-3\n", "oil.viscosity"),
+    "zero clearance": ("[piston]\nclearance = 0.0\n", "piston.clearance"),
+    "string number": ("[piston]\nmass = 'light'\n", "piston.mass"),
+    "boolean number": ("[piston]\nmass = true\n", "piston.mass"),
+    "unknown key": ("[piston]\ncolour = 'red'\n", "piston.colour"),
+    "unknown section": ("[gearbox]\nratio = 3\n", "gearbox"),
+    "nan": ("[crank]\nradius = nan\n", "crank.radius"),
+    "infinite": ("[operating]\nspeed = inf\n", "operating.speed"),
+    "short rod": ("[crank]\nrod_length = 0.007\n", "crank.rod_length"),
+    "pin off piston": ("[piston]\npin_z = 0.05\n", "piston.pin_z"),
+    "short bore": ("[bore]\nlength = 0.015\n", "bore.length"),
+    "odd grid": ("[numerics]\nn_theta = 47\n", "numerics.n_theta"),
+    "float grid": ("[numerics]\nn_z = 16.5\n", "numerics.n_z"),
+    "bad model": ("[numerics]\ncavitation = 'elrod'\n", "numerics.cavitation"),
+    "suction above discharge": (
+        "[operating]\nsuction_pressure = 2e6\n",
+        "operating.discharge_pressure",
+    ),
+    "malformed": ("[oil\nviscosity = 1\n", "malformed TOML"),
+}
+
+
+@pytest.mark.parametrize("kind", list(BAD_FILES))
+def test_bad_case_file_exits_2_with_a_clear_message(kind: str, tmp_path: Path) -> None:
+    body, needle = BAD_FILES[kind]
+    path = tmp_path / "bad.toml"
+    path.write_text(body)
+    res = pistondyn("run", str(path), "--out", str(tmp_path / "out"))
+    assert res.returncode == 2
+    assert "Traceback" not in res.stderr
+    assert str(path) in res.stderr and needle in res.stderr, res.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_missing_case_file_exits_2(tmp_path: Path) -> None:
+    res = pistondyn("run", str(tmp_path / "nope.toml"))
+    assert res.returncode == 2 and "cannot read the case file" in res.stderr
+    res = pistondyn("sweep", str(tmp_path / "nope.toml"), "--vary", "oil.viscosity")
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+
+
+def test_result_save_load_round_trip(tmp_path: Path) -> None:
+    r = simulate(Case().replace(COARSE))
+    r.save(tmp_path / "r.npz")
+    back = Result.load(tmp_path / "r.npz")
+    assert back == r
+    assert back.summary == r.summary
+    pd.testing.assert_frame_equal(back.to_dataframe(), r.to_dataframe())
+
+
+VARY = {"piston.clearance": [3e-6, 4e-6], "oil.viscosity": [5e-3, 7e-3]}
+
+
+def test_interrupted_sweep_resumes_without_recomputing(tmp_path: Path) -> None:
+    base = Case().replace(COARSE)
+    full = sweep(base, VARY, jobs=1, out=tmp_path / "full")
+
+    class Stop(KeyboardInterrupt):
+        pass
+
+    def stop_after_two(done: int, total: int, rec: dict[str, Any]) -> None:
+        if done == 2:
+            raise Stop
+
+    with pytest.raises(Stop):
+        sweep(base, VARY, jobs=1, out=tmp_path / "part", progress=stop_after_two)
+    assert len(pd.read_csv(tmp_path / "part" / "sweep.csv")) == 2
+    computed: list[dict[str, Any]] = []
+    sweep(
+        base, VARY, jobs=2, out=tmp_path / "part", progress=lambda d, t, rec: computed.append(rec)
+    )
+    assert len(computed) == 2  # only the two unfinished cases ran again
+    a = (tmp_path / "full" / "sweep.csv").read_text()
+    b = (tmp_path / "part" / "sweep.csv").read_text()
+    assert a == b
+    assert len(full) == 4 and set(full["status"]) == {"ok"}
+
+
+def test_failed_case_is_recorded_and_others_kept(tmp_path: Path) -> None:
+    base = Case().replace(COARSE)
+    frame = sweep(base, {"oil.viscosity": [5e-3, 2e-5]}, jobs=1, out=tmp_path)
+    assert list(frame["status"]) == ["ok", "failed"]
+    assert "ContactError" in frame["error"].iloc[1] and "cycle" in frame["error"].iloc[1]
+    assert np.isfinite(frame["friction_power_W"].iloc[0])
+
+
+def test_dask_sweep_equals_local_processes(tmp_path: Path) -> None:
+    distributed = pytest.importorskip("distributed")
+    base = Case().replace(COARSE)
+    local = sweep(base, VARY, jobs=2)
+    with (
+        distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            host="127.0.0.1",
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        remote = sweep(base, VARY, client=client, out=tmp_path)
+    pd.testing.assert_frame_equal(local, remote)
+
+
+def test_cli_sweep_and_paper(coarse_file: Path, tmp_path: Path) -> None:
+    out = tmp_path / "sw"
+    res = pistondyn(
+        "sweep",
+        str(coarse_file),
+        "--vary",
+        "piston.clearance=3e-6,4e-6",
+        "--jobs",
+        "2",
+        "--out",
+        str(out),
+    )
+    assert res.returncode == 0, res.stderr
+    df = pd.read_csv(out / "sweep.csv")
+    assert list(df["piston.clearance"]) == [3e-6, 4e-6]
+    assert png_size(out / "pin_orbits.png")[0] > 0 and (out / "trends.png").stat().st_size > 0
+    paper = tmp_path / "paper"
+    res = pistondyn("paper", "--quick", "--out", str(paper))
+    assert res.returncode == 0, res.stderr
+    report = (paper / "report.md").read_text()
+    assert "## Table 2" in report and "| 5 | 4 | 8.393 |" in report
+    for fig in (
+        "fig2_side_force.png",
+        "fig4_orbit.png",
+        "clearance_pin_orbits.png",
+        "bore_trends.png",
+    ):
+        assert f"({fig})" in report and (paper / fig).stat().st_size > 10_000
