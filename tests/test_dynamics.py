@@ -182,3 +182,23 @@ def test_results_are_deterministic_across_thread_counts() -> None:
         res = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, check=True)
         outs.append(res.stdout)
     assert outs[0] == outs[1] and len(outs[0]) > 1000
+
+
+def test_full_film_drifts_into_the_wall() -> None:
+    # DESIGN §8: what stops the drift is the one-sided (cavitated) film; with the full
+    # Sommerfeld film the piston creeps into the wall.
+    with pytest.raises(pistondyn.ContactError, match=r"cycle \d+"):
+        simulate(
+            coarse(**{"numerics.cavitation": "none", "numerics.n_theta": 24, "numerics.n_z": 8})
+        )
+
+
+def test_swift_stieber_film_settles_too() -> None:
+    r = simulate(
+        coarse(**{"numerics.cavitation": "reynolds", "numerics.n_theta": 24, "numerics.n_z": 8})
+    )
+    assert r.converged and r.stable
+    g = simulate(coarse(**{"numerics.n_theta": 24, "numerics.n_z": 8}))
+    # Couette-dominated power is insensitive to the cavitation model; the film is not.
+    assert r.summary.friction_power == pytest.approx(g.summary.friction_power, rel=0.05)
+    assert r.summary.min_film != pytest.approx(g.summary.min_film, rel=0.01)

@@ -306,6 +306,12 @@ class _Settler:
         self, state: tuple[float, float, float, float]
     ) -> tuple[dict[str, Array], tuple[float, float, float, float]]:
         self.cycles += 1
+        for name, e in (("e_top", state[0]), ("e_bottom", state[1])):
+            if abs(e) >= self.c:
+                raise _core.ContactError(
+                    f"cycle {self.cycles}: the piston starts the cycle at the wall "
+                    f"({name} = {e:.4e} m, clearance {self.c:.4e} m)"
+                )
         try:
             return self.map(state)
         except _core.ContactError as err:

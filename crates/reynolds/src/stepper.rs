@@ -463,6 +463,12 @@ impl Stepper {
                     (jac[1][1] * r[0] - jac[0][1] * r[1]) / det,
                     (-jac[1][0] * r[0] + jac[0][0] * r[1]) / det,
                 ];
+                // The full Newton correction is negligible: converged (this also ends the
+                // iteration when the residual is at round-off and cannot decrease further).
+                if dv[0].abs().max(dv[1].abs()) <= self.tol * vs {
+                    converged = true;
+                    break;
+                }
                 let r0 = norm(r);
                 let mut lambda = 1.0;
                 let mut trial;
