@@ -360,8 +360,13 @@ class _Settler:
         mult = np.linalg.eigvals(jac)
         multipliers = (complex(mult[0]), complex(mult[1]))
         stable = bool(np.all(np.abs(mult) < 1.0))
+        p = self.case.piston
+        s = p.pin_z / p.length
+        pin = float(np.mean(out["e_top"] * (1 - s) + out["e_bottom"] * s)) / self.c
+        side = "thrust" if pin >= 0 else "anti-thrust"
         msg = (
-            f"settled in {self.cycles} cycles (distance {dist:.2e} C); cycle-map multipliers "
+            f"settled in {self.cycles} cycles (distance {dist:.2e} C) on the {side} side "
+            f"(mean pin eccentricity {pin:+.3f} C); cycle-map multipliers "
             f"{_fmt(mult[0])}, {_fmt(mult[1])}"
         )
         if not stable:
