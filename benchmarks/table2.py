@@ -1,6 +1,7 @@
 """Reproduce the paper's Table 2 with the default case and print a Markdown table.
 
-Usage: ``python benchmarks/table2.py [n_theta n_z]`` (after ``make build``).
+Usage: ``python benchmarks/table2.py [FIELD=VALUE ...]`` (after ``make build``), e.g.
+``python benchmarks/table2.py piston.pin_z=9.2e-3`` for the paper's "z_p = 0.8" reading.
 """
 
 from __future__ import annotations
@@ -15,9 +16,10 @@ DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "kim2003
 
 
 def main() -> None:
-    grid = {}
-    if len(sys.argv) == 3:
-        grid = {"numerics.n_theta": int(sys.argv[1]), "numerics.n_z": int(sys.argv[2])}
+    grid: dict[str, float | int] = {}
+    for arg in sys.argv[1:]:
+        name, _, value = arg.partition("=")
+        grid[name] = int(value) if value.isdigit() else float(value)
     with DATA.open() as fh:
         rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
     print(
