@@ -79,7 +79,8 @@ class FilmSolver:
 
     ``cavitation``: ``"none"`` (full film), ``"gumbel"`` (clamp to the gas line after the
     linear solve) or ``"reynolds"`` (Swift–Stieber complementarity). ``method``: ``"direct"``
-    (sparse Cholesky; the symbolic factorisation is done once per solver) or ``"sor"``
+    (faer sparse Cholesky; the symbolic factorisation is done once per solver), ``"banded"``
+    (band Cholesky of the same system, faster on these grids) or ``"sor"``
     (red–black SOR with relaxation ``omega``, default the concentric-film optimum, stopping
     when the estimated error is below ``tol`` times the largest gauge pressure).
     ``n_theta`` must be even and >= 8, ``n_z`` >= 4.
@@ -90,7 +91,7 @@ class FilmSolver:
         n_theta: int = 72,
         n_z: int = 24,
         cavitation: Literal["none", "gumbel", "reynolds"] = "reynolds",
-        method: Literal["direct", "sor"] = "direct",
+        method: Literal["direct", "banded", "sor"] = "direct",
         *,
         omega: float | None = None,
         tol: float = 1e-8,
@@ -157,6 +158,7 @@ class Stepper:
         n_theta: int = 72,
         n_z: int = 24,
         cavitation: Literal["none", "gumbel", "reynolds"] = "gumbel",
+        solver: Literal["banded", "direct"] = "banded",
     ) -> Self: ...
     @property
     def state(self) -> tuple[float, float, float, float]:

@@ -212,7 +212,12 @@ class Numerics(_Section):
     cavitation: Cavitation = spec(
         "gumbel", "-", "cavitation model", one_of("none", "gumbel", "reynolds")
     )
-    solver: Literal["direct"] = spec("direct", "-", "film solver of the stepper", one_of("direct"))
+    solver: Literal["banded", "direct"] = spec(
+        "banded",
+        "-",
+        "film factorisation of the stepper: 'banded' (band Cholesky) or 'direct' (faer sparse)",
+        one_of("banded", "direct"),
+    )
     periodic_tol: float = spec(
         1e-4,
         "-",

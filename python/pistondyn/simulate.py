@@ -263,6 +263,7 @@ class CycleMap:
             n_theta=n.n_theta,
             n_z=n.n_z,
             cavitation=n.cavitation,
+            solver=n.solver,
         )
         self.p_s = np.full(self.steps, case.operating.suction_pressure)
 

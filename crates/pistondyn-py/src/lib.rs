@@ -80,6 +80,7 @@ impl PyFilmSolver {
         let cav: Cavitation = cavitation.parse().map_err(to_py)?;
         let method = match method {
             "direct" => Method::Direct,
+            "banded" => Method::Banded,
             "sor" => Method::Sor(SorOptions {
                 omega,
                 tol,
@@ -87,7 +88,7 @@ impl PyFilmSolver {
             }),
             other => {
                 return Err(PyValueError::new_err(format!(
-                    "method = {other:?}: must be one of 'direct', 'sor'"
+                    "method = {other:?}: must be one of 'direct', 'banded', 'sor'"
                 )))
             }
         };
@@ -114,6 +115,7 @@ impl PyFilmSolver {
     fn method(&self) -> &'static str {
         match self.inner.method() {
             Method::Direct => "direct",
+            Method::Banded => "banded",
             Method::Sor(_) => "sor",
         }
     }
@@ -297,7 +299,7 @@ fn output_row(o: &StepOutput) -> [f64; 17] {
 impl PyStepper {
     #[new]
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (*, mass, inertia_pin, radius, length, pin_z, cg_z, clearance, viscosity, n_theta=72, n_z=24, cavitation="gumbel"))]
+    #[pyo3(signature = (*, mass, inertia_pin, radius, length, pin_z, cg_z, clearance, viscosity, n_theta=72, n_z=24, cavitation="gumbel", solver="banded"))]
     fn new(
         mass: f64,
         inertia_pin: f64,
@@ -310,7 +312,17 @@ impl PyStepper {
         n_theta: i64,
         n_z: i64,
         cavitation: &str,
+        solver: &str,
     ) -> PyResult<Self> {
+        let banded = match solver {
+            "banded" => true,
+            "direct" => false,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "solver = {other:?}: must be one of 'banded', 'direct'"
+                )))
+            }
+        };
         let params = PistonParams {
             mass,
             inertia_pin,
@@ -323,7 +335,7 @@ impl PyStepper {
         };
         let grid = Grid::new(count("n_theta", n_theta)?, count("n_z", n_z)?).map_err(to_py)?;
         let cav: Cavitation = cavitation.parse().map_err(to_py)?;
-        let inner = reynolds::Stepper::new(params, grid, cav).map_err(to_py)?;
+        let inner = reynolds::Stepper::with_solver(params, grid, cav, banded).map_err(to_py)?;
         Ok(Self { inner })
     }
 

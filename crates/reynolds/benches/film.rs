@@ -4,6 +4,7 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use reynolds::assemble::Stencil;
+use reynolds::band::BandSolver;
 use reynolds::solve::{rhs, DirectSolver, SupernodalThreshold};
 use reynolds::{Cavitation, FilmInput, FilmSolver, Grid, Method, SorOptions};
 use std::hint::black_box;
@@ -39,6 +40,7 @@ fn solves(c: &mut Criterion) {
         for cav in [Cavitation::None, Cavitation::Gumbel, Cavitation::Reynolds] {
             for (name, method) in [
                 ("direct", Method::Direct),
+                ("banded", Method::Banded),
                 ("sor", Method::Sor(SorOptions::default())),
             ] {
                 if name == "sor" {
@@ -108,6 +110,22 @@ fn direct_split(c: &mut Criterion) {
                 },
             );
         }
+        let mut band = BandSolver::new(grid);
+        g.bench_function(BenchmarkId::new("factorize_banded", &label), |b| {
+            b.iter(|| band.factorize(black_box(&st), None).unwrap())
+        });
+        band.factorize(&st, None).unwrap();
+        g.bench_function(BenchmarkId::new("extra_rhs_banded", &label), |b| {
+            b.iter(|| {
+                let mut x = b0.clone();
+                band.solve_in_place(&mut x).unwrap();
+                x
+            })
+        });
+        let mut s = FilmSolver::new(grid, Cavitation::None, Method::Banded).unwrap();
+        g.bench_function(BenchmarkId::new("linear_parts_3rhs_banded", &label), |b| {
+            b.iter(|| s.linear_parts(black_box(&inp)).unwrap())
+        });
         let (a_nnz, l_nnz) = d.nnz();
         println!(
             "{label}: unknowns {}, nnz(K upper) {a_nnz}, nnz(L) {l_nnz}",

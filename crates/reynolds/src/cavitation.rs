@@ -8,7 +8,7 @@
 use crate::assemble::Stencil;
 use crate::error::{invalid, Error, Result};
 use crate::film::FilmInput;
-use crate::solve::{rhs, scatter, DirectSolver};
+use crate::solve::{rhs, scatter, Factor};
 
 /// The cavitation model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -74,7 +74,7 @@ pub struct ActiveSetSolution {
 /// (Hintermüller, Ito & Kunisch 2003). `K` is an M-matrix, so the iteration terminates in a
 /// finite number of steps with the unique solution, the same one projected SOR converges to.
 pub fn active_set(
-    solver: &mut DirectSolver,
+    solver: &mut Factor,
     stencil: &Stencil,
     f: &[f64],
     gas: &[f64],

@@ -8,6 +8,7 @@
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod assemble;
+pub mod band;
 pub mod cavitation;
 pub mod error;
 pub mod film;
@@ -26,13 +27,15 @@ pub use stepper::{PistonParams, State, StepInput, StepOutput, Stepper};
 
 use assemble::Stencil;
 use error::invalid;
-use solve::DirectSolver;
+use solve::Factor;
 
 /// How the linear (or complementarity) film problem is solved.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Method {
-    /// Sparse Cholesky; with `Reynolds` cavitation, a primal–dual active-set loop on top.
+    /// Sparse Cholesky (faer); with `Reynolds` cavitation, a primal–dual active-set loop.
     Direct,
+    /// Band Cholesky of the θ-major numbering (same system, faster on short bands).
+    Banded,
     /// Red–black SOR; with `Reynolds` cavitation, projected SOR.
     Sor(SorOptions),
 }
@@ -77,7 +80,7 @@ pub struct FilmSolver {
     grid: Grid,
     cavitation: Cavitation,
     method: Method,
-    direct: Option<DirectSolver>,
+    factor: Option<Factor>,
     /// Cap on active-set iterations.
     pub max_active_set_iterations: usize,
 }
@@ -97,15 +100,16 @@ impl FilmSolver {
                 return Err(invalid("max_iter", o.max_iter, "must be >= 1"));
             }
         }
-        let direct = match method {
-            Method::Direct => Some(DirectSolver::new(grid)?),
+        let factor = match method {
+            Method::Direct => Some(Factor::new(grid, false)?),
+            Method::Banded => Some(Factor::new(grid, true)?),
             Method::Sor(_) => None,
         };
         Ok(Self {
             grid,
             cavitation,
             method,
-            direct,
+            factor,
             max_active_set_iterations: 500,
         })
     }
@@ -122,11 +126,11 @@ impl FilmSolver {
         self.method
     }
 
-    fn direct(&mut self) -> Result<&mut DirectSolver> {
-        if self.direct.is_none() {
-            self.direct = Some(DirectSolver::new(self.grid)?);
+    fn direct(&mut self) -> Result<&mut Factor> {
+        if self.factor.is_none() {
+            self.factor = Some(Factor::new(self.grid, false)?);
         }
-        self.direct
+        self.factor
             .as_mut()
             .ok_or_else(|| Error::LinearAlgebra("direct solver unavailable".into()))
     }
@@ -139,7 +143,7 @@ impl FilmSolver {
         let f = st.source(input.de_top, input.de_bottom);
         let gas = cavitation::gas_line(&st, input);
         let (raw, active, iterations) = match (self.method, self.cavitation) {
-            (Method::Direct, Cavitation::Reynolds) => {
+            (Method::Direct | Method::Banded, Cavitation::Reynolds) => {
                 let max_it = self.max_active_set_iterations;
                 let s = cavitation::active_set(
                     self.direct()?,
@@ -152,7 +156,7 @@ impl FilmSolver {
                 )?;
                 (s.pressure, Some(s.active), s.iterations)
             }
-            (Method::Direct, _) => {
+            (Method::Direct | Method::Banded, _) => {
                 let d = self.direct()?;
                 d.factorize(&st, None)?;
                 let mut x = solve::rhs(&st, &f, input.p_top, input.p_bottom, None);

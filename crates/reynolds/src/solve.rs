@@ -479,3 +479,42 @@ pub fn pressure_scale(p: &[f64], p_ref: f64) -> f64 {
     });
     gauge.max(1e-12 * abs).max(f64::MIN_POSITIVE)
 }
+
+/// A factorisation of the film matrix: faer's sparse Cholesky or the band Cholesky.
+#[derive(Debug)]
+pub enum Factor {
+    Sparse(Box<DirectSolver>),
+    Band(crate::band::BandSolver),
+}
+
+impl Factor {
+    /// The sparse (faer) or the band factorisation for `grid`.
+    pub fn new(grid: Grid, banded: bool) -> Result<Self> {
+        Ok(if banded {
+            Self::Band(crate::band::BandSolver::new(grid))
+        } else {
+            Self::Sparse(Box::new(DirectSolver::new(grid)?))
+        })
+    }
+
+    pub fn factorize(&mut self, stencil: &Stencil, active: Option<&[bool]>) -> Result<()> {
+        match self {
+            Self::Sparse(d) => d.factorize(stencil, active),
+            Self::Band(b) => b.factorize(stencil, active),
+        }
+    }
+
+    pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> Result<()> {
+        match self {
+            Self::Sparse(d) => d.solve_in_place(rhs),
+            Self::Band(b) => b.solve_in_place(rhs),
+        }
+    }
+
+    pub fn solve_many(&self, rhs: &mut [Vec<f64>]) -> Result<()> {
+        match self {
+            Self::Sparse(d) => d.solve_many(rhs),
+            Self::Band(b) => b.solve_many(rhs),
+        }
+    }
+}

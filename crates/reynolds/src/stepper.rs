@@ -19,7 +19,7 @@ use crate::error::{finite, invalid, positive, Error, Result};
 use crate::film::FilmInput;
 use crate::grid::Grid;
 use crate::loads;
-use crate::solve::{rhs, scatter, DirectSolver};
+use crate::solve::{rhs, scatter, Factor};
 
 /// The piston: mass, inertia, geometry, clearance and oil. SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -213,7 +213,7 @@ pub struct Stepper {
     params: PistonParams,
     grid: Grid,
     cavitation: Cavitation,
-    direct: DirectSolver,
+    factor: Factor,
     state: State,
     /// Held nodes of the `reynolds` model, carried from step to step.
     held: Vec<bool>,
@@ -224,13 +224,24 @@ pub struct Stepper {
 }
 
 impl Stepper {
+    /// A stepper with the band Cholesky film solver.
     pub fn new(params: PistonParams, grid: Grid, cavitation: Cavitation) -> Result<Self> {
+        Self::with_solver(params, grid, cavitation, true)
+    }
+
+    /// A stepper with the band (`banded = true`) or the sparse (faer) factorisation.
+    pub fn with_solver(
+        params: PistonParams,
+        grid: Grid,
+        cavitation: Cavitation,
+        banded: bool,
+    ) -> Result<Self> {
         params.validate()?;
         Ok(Self {
             params,
             grid,
             cavitation,
-            direct: DirectSolver::new(grid)?,
+            factor: Factor::new(grid, banded)?,
             state: State::default(),
             held: vec![false; grid.half_nodes()],
             max_newton: 60,
@@ -355,7 +366,7 @@ impl Stepper {
             // Film solves for the current set of held nodes.
             let any_held = self.held.iter().any(|&h| h);
             let held = any_held.then_some(self.held.as_slice());
-            self.direct.factorize(&st, held)?;
+            self.factor.factorize(&st, held)?;
             factorizations += 1;
             let mut cols = vec![
                 rhs(
@@ -380,7 +391,7 @@ impl Stepper {
                     held.map(|h| (h, zeros.as_slice())),
                 ),
             ];
-            self.direct.solve_many(&mut cols)?;
+            self.factor.solve_many(&mut cols)?;
             let base = scatter(g, &cols[0], film.p_top, film.p_bottom);
             let top = scatter(g, &cols[1], 0.0, 0.0);
             let bottom = scatter(g, &cols[2], 0.0, 0.0);

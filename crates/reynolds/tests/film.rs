@@ -297,6 +297,33 @@ fn sor_agrees_with_direct() {
 }
 
 #[test]
+fn band_and_sparse_factorisations_agree() {
+    for cav in [Cavitation::None, Cavitation::Gumbel, Cavitation::Reynolds] {
+        let inp = busy_input();
+        let g = Grid::new(48, 16).unwrap();
+        let a = FilmSolver::new(g, cav, Method::Direct)
+            .unwrap()
+            .solve(&inp)
+            .unwrap();
+        let b = FilmSolver::new(g, cav, Method::Banded)
+            .unwrap()
+            .solve(&inp)
+            .unwrap();
+        let scale = a
+            .pressure
+            .iter()
+            .fold(0.0_f64, |m, &p| m.max((p - inp.p_bottom).abs()));
+        let diff = a
+            .pressure
+            .iter()
+            .zip(&b.pressure)
+            .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+        assert!(diff < 1e-11 * scale, "{cav:?}: {diff:e}");
+        assert_eq!(a.iterations, b.iterations, "{cav:?}: same active-set path");
+    }
+}
+
+#[test]
 fn reynolds_solution_is_complementary() {
     let inp = busy_input();
     let g = Grid::new(48, 16).unwrap();
@@ -364,7 +391,11 @@ fn with_threads<T: Send>(n: usize, f: impl FnOnce() -> T + Send) -> T {
 #[test]
 fn results_do_not_depend_on_thread_count() {
     let inp = busy_input();
-    for method in [Method::Direct, Method::Sor(SorOptions::default())] {
+    for method in [
+        Method::Direct,
+        Method::Banded,
+        Method::Sor(SorOptions::default()),
+    ] {
         for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
             let run = || {
                 let mut s = FilmSolver::new(Grid::new(48, 16).unwrap(), cav, method).unwrap();

@@ -217,3 +217,38 @@ fn bad_piston_parameters_are_typed_errors() {
         Err(Error::InvalidInput { name: "dt", .. })
     ));
 }
+
+#[test]
+fn band_and_sparse_steppers_agree() {
+    let p = piston();
+    let grid = Grid::new(48, 16).unwrap();
+    for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
+        let run = |banded: bool| {
+            let mut st = Stepper::with_solver(p, grid, cav, banded).unwrap();
+            st.set_state(State {
+                e_top: 0.3 * p.clearance,
+                e_bottom: -0.2 * p.clearance,
+                v_top: 0.0,
+                v_bottom: 0.0,
+            })
+            .unwrap();
+            let input = StepInput {
+                crank_angle: 4.0,
+                dt: 1.0 / (60.0 * 360.0),
+                sliding_speed: -2.5,
+                band_end: 20e-3,
+                p_top: 9e5,
+                p_bottom: 1.148e5,
+                axial_force: 300.0,
+                tan_beta: -0.06,
+            };
+            (0..5).map(|_| st.step(&input).unwrap()).last().unwrap()
+        };
+        let (a, b) = (run(true), run(false));
+        let rel = |x: f64, y: f64| (x - y).abs() / y.abs();
+        assert!(
+            rel(a.e_top, b.e_top) < 1e-9 && rel(a.force, b.force) < 1e-9,
+            "{cav:?}"
+        );
+    }
+}
