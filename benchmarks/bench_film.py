@@ -46,9 +46,9 @@ def median_us(solver: FilmSolver, repeats: int) -> tuple[float, int]:
 def main() -> None:
     print(f"{'grid':>8} {'method':>7} {'cavitation':>10} {'median µs':>10} {'iterations':>10}")
     for nt, nz in [(72, 24), (144, 48)]:
-        for method in ["direct", "sor"]:
+        for method in ["direct", "banded", "sor"]:
             for cav in ["none", "gumbel", "reynolds"]:
-                repeats = 200 if method == "direct" else 5
+                repeats = 5 if method == "sor" else 200
                 us, its = median_us(FilmSolver(nt, nz, cav, method), repeats)  # type: ignore[arg-type]
                 print(f"{nt:>4}x{nz:<3} {method:>7} {cav:>10} {us:10.1f} {its:10d}")
 

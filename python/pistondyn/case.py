@@ -212,11 +212,12 @@ class Numerics(_Section):
     cavitation: Cavitation = spec(
         "gumbel", "-", "cavitation model", one_of("none", "gumbel", "reynolds")
     )
-    solver: Literal["banded", "direct"] = spec(
-        "banded",
+    solver: Literal["auto", "banded", "direct"] = spec(
+        "auto",
         "-",
-        "film factorisation of the stepper: 'banded' (band Cholesky) or 'direct' (faer sparse)",
-        one_of("banded", "direct"),
+        "film factorisation: 'banded' (band Cholesky), 'direct' (faer sparse) or 'auto' "
+        "(banded up to n_z = 26, where it is faster)",
+        one_of("auto", "banded", "direct"),
     )
     periodic_tol: float = spec(
         1e-4,

@@ -22,7 +22,7 @@ import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -263,7 +263,7 @@ class CycleMap:
             n_theta=n.n_theta,
             n_z=n.n_z,
             cavitation=n.cavitation,
-            solver=n.solver,
+            solver=_solver(n.solver, n.n_z),
         )
         self.p_s = np.full(self.steps, case.operating.suction_pressure)
 
@@ -519,6 +519,14 @@ def _skip(jac: Array, d: Array, radius: float) -> Array:
 
 
 _NAN2 = (complex(math.nan), complex(math.nan))
+
+
+def _solver(choice: str, n_z: int) -> Literal["banded", "direct"]:
+    """'auto': the band factorisation while the band (n_z − 2) is short, measured faster
+    up to n_z ≈ 26 on this project's machines (docs/performance.md), faer's sparse beyond."""
+    if choice == "banded" or (choice == "auto" and n_z <= 26):
+        return "banded"
+    return "direct"
 
 
 def _state(x: Array, v: Array) -> tuple[float, float, float, float]:
