@@ -73,3 +73,22 @@ def test_malformed_and_missing_files(tmp_path: Path) -> None:
     assert str(bad) in str(info.value)
     with pytest.raises(CaseError, match="cannot read the case file"):
         Case.from_toml(tmp_path / "missing.toml")
+
+
+def test_numpy_and_int_values_are_stored_as_plain_numbers(tmp_path: Path) -> None:
+    import numpy as np
+
+    a = Case().replace({"oil.viscosity": np.float64(7e-3), "operating.speed": 60})
+    b = Case().replace({"oil.viscosity": 7e-3, "operating.speed": 60.0})
+    assert a == b and a.to_toml() == b.to_toml()
+    assert type(a.oil.viscosity) is float and type(a.operating.speed) is float
+    a.to_toml(tmp_path / "np.toml")
+    assert Case.from_toml(tmp_path / "np.toml") == b
+    assert Case().replace({"numerics.n_z": np.int64(12)}).numerics.n_z == 12
+
+
+def test_non_utf8_file_is_a_case_error(tmp_path: Path) -> None:
+    path = tmp_path / "latin1.toml"
+    path.write_bytes("# 20 \xb0C\n[oil]\nviscosity = 5e-3\n".encode("latin-1"))
+    with pytest.raises(CaseError, match="not UTF-8"):
+        Case.from_toml(path)

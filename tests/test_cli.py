@@ -202,3 +202,31 @@ def test_cli_sweep_and_paper(coarse_file: Path, tmp_path: Path) -> None:
         "bore_trends.png",
     ):
         assert f"({fig})" in report and (paper / fig).stat().st_size > 10_000
+
+
+def test_usage_and_environment_errors_exit_2(coarse_file: Path, tmp_path: Path) -> None:
+    res = pistondyn("sweep", str(coarse_file), "--vary", "oil.viscosity=5e-3", "--jobs", "0")
+    assert res.returncode == 2 and "--jobs 0: must be >= 1" in res.stderr
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    res = pistondyn("run", str(coarse_file), "--out", str(blocker / "out"), "--quiet")
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+
+
+def test_sweep_over_a_text_field(coarse_file: Path, tmp_path: Path) -> None:
+    res = pistondyn(
+        "sweep",
+        str(coarse_file),
+        "--vary",
+        "numerics.cavitation=gumbel,reynolds",
+        "--jobs",
+        "1",
+        "--out",
+        str(tmp_path),
+    )
+    assert res.returncode == 0, res.stderr
+    assert list(pd.read_csv(tmp_path / "sweep.csv")["numerics.cavitation"]) == [
+        "gumbel",
+        "reynolds",
+    ]
+    assert (tmp_path / "pin_orbits.png").exists() and not (tmp_path / "trends.png").exists()

@@ -21,7 +21,7 @@ from pistondyn.kinematics import (
 PHI = np.linspace(0.0, 2 * math.pi, 7201)
 
 
-@pytest.mark.parametrize("offset", [0.0, 1.5e-3, -2e-3])
+@pytest.mark.parametrize("offset", [0.0, 1.5e-3, -2e-3, 30e-3])
 def test_velocity_and_acceleration_are_derivatives_of_displacement(offset: float) -> None:
     case = Case().replace({"crank.pin_offset": offset})
     w = 2 * math.pi * case.operating.speed
@@ -46,8 +46,9 @@ def test_centred_crank_closed_forms() -> None:
     assert m.tan_beta[0] == pytest.approx(c.radius / math.sqrt(c.rod_length**2 - c.radius**2))
 
 
-def test_offset_pin_moves_dead_centres() -> None:
-    c = Case().replace({"crank.pin_offset": 2e-3}).crank
+@pytest.mark.parametrize("offset", [2e-3, 30e-3])
+def test_offset_pin_moves_dead_centres(offset: float) -> None:
+    c = Case().replace({"crank.pin_offset": offset}).crank
     # TDC where the pin is farthest: sin ψ = d/(l + r); BDC: sin ψ = −d/(l − r) past π.
     assert tdc_angle(c) == pytest.approx(
         math.asin(c.pin_offset / (c.rod_length + c.radius)), abs=1e-7

@@ -16,6 +16,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, TypeAlias
 
+import numpy as np
+
 Cavitation: TypeAlias = Literal["none", "gumbel", "reynolds"]
 Settle: TypeAlias = Literal["envelope", "plain"]
 PressureTable: TypeAlias = tuple[tuple[float, float], ...]
@@ -35,7 +37,7 @@ Check = Callable[[str, Any], None]
 
 
 def _number(name: str, v: Any) -> float:
-    if isinstance(v, bool) or not isinstance(v, int | float):
+    if isinstance(v, bool | np.bool_) or not isinstance(v, int | float | np.integer | np.floating):
         raise CaseError(name, v, "must be a number")
     x = float(v)
     if not math.isfinite(x):
@@ -70,7 +72,7 @@ def between(lo: float, hi: float, *, closed: bool = False) -> Check:
 
 def integer(lo: int, hi: int | None = None, *, even: bool = False) -> Check:
     def check(name: str, v: Any) -> None:
-        if isinstance(v, bool) or not isinstance(v, int):
+        if isinstance(v, bool) or not isinstance(v, int | np.integer):
             raise CaseError(name, v, "must be an integer")
         if v < lo or (hi is not None and v > hi):
             rng = f">= {lo}" if hi is None else f"in [{lo}, {hi}]"
@@ -125,7 +127,18 @@ class _Section:
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):  # type: ignore[arg-type]
-            f.metadata["check"](f"{self._name}.{f.name}", getattr(self, f.name))
+            v = getattr(self, f.name)
+            f.metadata["check"](f"{self._name}.{f.name}", v)
+            # Store plain Python numbers (numpy scalars, ints given for floats) so that
+            # equal cases compare, hash and write to TOML identically.
+            if isinstance(f.default, float) or (f.default is None and f.name.endswith("_z")):
+                if v is not None and not isinstance(v, bool):
+                    object.__setattr__(self, f.name, float(v))
+            elif isinstance(f.default, int) and not isinstance(f.default, bool):
+                object.__setattr__(self, f.name, int(v))
+            elif f.name == "pressure_table" and v is not None:
+                table = tuple((float(a), float(p)) for a, p in v)
+                object.__setattr__(self, f.name, table)
 
     _name = ""
 
@@ -370,6 +383,8 @@ class Case:
             text = p.read_text(encoding="utf-8")
         except OSError as err:
             raise CaseError(str(p), None, f"cannot read the case file ({err.strerror})") from err
+        except UnicodeDecodeError as err:
+            raise CaseError(str(p), None, f"cannot read the case file (not UTF-8: {err})") from err
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as err:
@@ -411,7 +426,7 @@ def _toml_value(v: Any) -> str:
     if isinstance(v, int):
         return str(v)
     if isinstance(v, float):
-        return repr(v)  # shortest repr: reads back to the same float
+        return repr(float(v))  # shortest repr: reads back to the same float
     if isinstance(v, str):
         return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
     if isinstance(v, tuple | list):

@@ -152,6 +152,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     case = _load_case(args.case)
     vary = parse_vary(args.vary)
+    if args.jobs is not None and args.jobs < 1:
+        raise UsageError(f"--jobs {args.jobs}: must be >= 1")
     out = Path(args.out)
     client = None
     if args.dask:
@@ -178,19 +180,21 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             client.close()  # type: ignore[no-untyped-call]
     print(frame.drop(columns=["key"]).to_string(index=False))
     ok = frame[frame["status"] == "ok"]
-    results = [r for r in load_results(out, ok) if r is not None]
-    if results:
-        labels = [", ".join(f"{k}={row[k]}" for k in vary) for _, row in ok.iterrows()]
-        plot.pin_orbits_figure(list(zip(labels, results, strict=True))).savefig(
-            out / "pin_orbits.png", dpi=110
-        )
-        if len(vary) == 1:
+    pairs = [
+        (", ".join(f"{k}={row[k]}" for k in vary), r)
+        for (_, row), r in zip(ok.iterrows(), load_results(out, ok), strict=True)
+        if r is not None
+    ]
+    if pairs:
+        plot.pin_orbits_figure(pairs).savefig(out / "pin_orbits.png", dpi=110)
+        values = next(iter(vary.values()))
+        numeric = all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
+        if len(vary) == 1 and numeric:
             (name,) = vary
-            x = [float(v) for v in ok[name]]
-            fig = plot.trend_figure(
-                x, list(ok["friction_power_W"]), list(ok["oil_leakage_m3_s"]), name
-            )
-            fig.savefig(out / "trends.png", dpi=110)
+            x = [r.case.get(name) for _, r in pairs]
+            power = [r.summary.friction_power for _, r in pairs]
+            leak = [r.summary.oil_leakage for _, r in pairs]
+            plot.trend_figure(x, power, leak, name).savefig(out / "trends.png", dpi=110)
     print(f"wrote {out}/sweep.csv and {out}/pin_orbits.png")
     return 0 if len(ok) == len(frame) else 1
 
@@ -259,6 +263,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except PistondynError as err:
         print(f"pistondyn: {type(err).__name__}: {err}", file=sys.stderr)
         return 1
+    except (ValueError, OSError, ImportError) as err:
+        # Bad input the case rules do not cover (e.g. an unwritable --out, an unreachable
+        # --dask address, a missing optional dependency).
+        print(f"pistondyn: error: {type(err).__name__}: {err}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print(
             "pistondyn: interrupted; finished cases are kept — rerun the same command to go on",

@@ -27,29 +27,15 @@ def _y(c: Crank, psi: Array | float) -> Array:
     return np.asarray(c.radius * np.cos(psi) + np.sqrt(c.rod_length**2 - lateral**2))
 
 
-def _extreme(c: Crank, guess: float, sign: float) -> float:
-    """Crank angle ψ of the largest (sign=+1) or smallest (sign=−1) y, by golden search."""
-    lo, hi = guess - 0.5, guess + 0.5
-    g = (math.sqrt(5.0) - 1.0) / 2.0
-    for _ in range(200):
-        a, b = hi - g * (hi - lo), lo + g * (hi - lo)
-        if sign * float(_y(c, a)) > sign * float(_y(c, b)):
-            hi = b
-        else:
-            lo = a
-    return 0.5 * (lo + hi)
-
-
 def tdc_angle(c: Crank) -> float:
-    """Crank angle ψ of TDC (rad), 0 without pin offset."""
-    return 0.0 if c.pin_offset == 0.0 else _extreme(c, 0.0, +1.0)
+    """Crank angle ψ of TDC (rad): crank and rod in line, ``sin ψ = d/(l + r)``."""
+    return math.asin(c.pin_offset / (c.rod_length + c.radius))
 
 
 def bdc_angle(c: Crank) -> float:
-    """Crank angle φ of BDC measured from TDC (rad), π without pin offset."""
-    if c.pin_offset == 0.0:
-        return math.pi
-    return _extreme(c, math.pi, -1.0) - tdc_angle(c)
+    """Crank angle φ of BDC measured from TDC (rad): ``sin ψ = −d/(l − r)`` past π."""
+    psi = math.pi + math.asin(c.pin_offset / (c.rod_length - c.radius))
+    return psi - tdc_angle(c)
 
 
 def stroke(c: Crank) -> float:

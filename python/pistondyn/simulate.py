@@ -469,14 +469,8 @@ class _Settler:
                 broyden += 1
                 if mismatch < 0.1 and float(np.linalg.norm(step)) >= 0.99 * radius:
                     radius = min(2.0 * radius, 0.5 * self.c)
-                x, v, out, end, px, d = (
-                    x_new,
-                    np.array(end_new[2:]),
-                    out_new,
-                    end_new,
-                    px_new,
-                    d_new,
-                )
+                # Keep v: the Jacobian probes must start as the cycle they difference did.
+                x, out, end, px, d = x_new, out_new, end_new, px_new, d_new
                 if broyden >= 6:
                     jac, fresh, broyden = self.jacobian(x, v, px), True, 0
             else:

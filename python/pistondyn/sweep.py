@@ -71,8 +71,15 @@ def case_key(case: Case) -> str:
 
 def _run(case: Case) -> tuple[str, Result | str]:
     """Worker: simulate, or report the failure; never raises for a physical failure."""
+    import warnings
+
+    from pistondyn.simulate import NotSettledWarning
+
     try:
-        return "ok", simulate(case)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", NotSettledWarning)  # recorded as the status
+            r = simulate(case)
+        return ("ok" if r.converged else "not_settled"), r
     except Exception as err:  # recorded with its reason, the sweep goes on
         return "failed", f"{type(err).__name__}: {err}"
 
@@ -109,9 +116,10 @@ class _Store:
         if self.dir is None:
             return None
         path = self.dir / f"{key}.json"
-        if not path.exists():
-            return None
-        rec: Record = json.loads(path.read_text())
+        try:
+            rec: Record = json.loads(path.read_text())
+        except (OSError, ValueError):
+            return None  # missing or unreadable (e.g. cut short): run the case again
         return rec
 
     def put(self, key: str, rec: Record, result: Result | None) -> None:
@@ -182,14 +190,30 @@ def sweep(
             pending.append(i)
     total = len(set(keys))
 
-    def finished(i: int, status: str, outcome: Result | str) -> None:
-        rec = _record(combos[i], status, outcome)
-        store.put(keys[i], rec, outcome if isinstance(outcome, Result) else None)
-        records[keys[i]] = rec
+    def write_csv() -> None:
         if out_dir is not None:
-            _frame(keys, combos, records).to_csv(out_dir / "sweep.csv", index=False)
+            tmp = out_dir / "sweep.csv.tmp"
+            _frame(keys, combos, records).to_csv(tmp, index=False)
+            tmp.replace(out_dir / "sweep.csv")
+
+    def finished(i: int, status: str, outcome: Result | str, keep: bool = True) -> None:
+        rec = _record(combos[i], status, outcome)
+        if keep:
+            store.put(keys[i], rec, outcome if isinstance(outcome, Result) else None)
+        records[keys[i]] = rec
+        write_csv()
         if progress is not None:
             progress(len(records), total, rec)
+
+    def collect(i: int, fut: Any) -> None:
+        try:
+            status, outcome = fut.result()
+        except Exception as err:
+            # The worker died (not the case's physics): report it, keep no record, so a
+            # rerun tries the case again.
+            finished(i, "failed", f"worker failed: {type(err).__name__}: {err}", keep=False)
+            return
+        finished(i, status, outcome)
 
     if client is not None:
         from distributed import as_completed
@@ -197,8 +221,7 @@ def sweep(
         futures = {client.submit(_run, cases[i], pure=False): i for i in pending}
         try:
             for fut in as_completed(list(futures)):  # type: ignore[no-untyped-call]
-                status, outcome = fut.result()
-                finished(futures[fut], status, outcome)
+                collect(futures[fut], fut)
         finally:
             for fut in futures:
                 fut.cancel()
@@ -220,15 +243,11 @@ def sweep(
             while todo:
                 done, _ = wait(todo, return_when=FIRST_COMPLETED)
                 for fut in done:
-                    i = todo.pop(fut)
-                    status, outcome = fut.result()
-                    finished(i, status, outcome)
+                    collect(todo.pop(fut), fut)
         finally:
             pool.shutdown(wait=False, cancel_futures=True)
-    frame = _frame(keys, combos, records)
-    if out_dir is not None:
-        frame.to_csv(out_dir / "sweep.csv", index=False)
-    return frame
+    write_csv()
+    return _frame(keys, combos, records)
 
 
 def load_results(out: str | Path, frame: pd.DataFrame) -> list[Result | None]:
