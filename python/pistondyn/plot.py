@@ -52,30 +52,36 @@ def orbit_figure(r: Result) -> Figure:
     return fig
 
 
-def loads_figure(r: Result) -> Figure:
-    """Rod side force ``T_x`` and film force ``F_h`` (Fig. 2)."""
+def _pair_figure(
+    r: Result, series: tuple[tuple[Array, str], tuple[Array, str]], ylabel: str, title: str
+) -> Figure:
     fig = Figure(figsize=(8, 4.5), layout="constrained")
     ax = fig.add_subplot()
-    ax.plot(_deg(r), r.side_force, label="rod side force $T_x$")
-    ax.plot(_deg(r), r.force, label="film force $F_h$", ls="--")
-    ax.set_ylabel("lateral force (N, + thrust side)")
-    ax.set_title("Side force balanced by the film")
+    (a, la), (b, lb) = series
+    ax.plot(_deg(r), a, label=la)
+    ax.plot(_deg(r), b, label=lb, ls="--")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
     ax.legend(loc="best", fontsize="small")
     _crank_axis(ax)
     return fig
+
+
+def loads_figure(r: Result) -> Figure:
+    """Rod side force ``T_x`` and film force ``F_h`` (Fig. 2)."""
+    series = ((r.side_force, "rod side force $T_x$"), (r.force, "film force $F_h$"))
+    return _pair_figure(
+        r, series, "lateral force (N, + thrust side)", "Side force balanced by the film"
+    )
 
 
 def moments_figure(r: Result) -> Figure:
     """Friction moment ``M_f`` and film moment ``M_h`` about the pin (Fig. 3)."""
-    fig = Figure(figsize=(8, 4.5), layout="constrained")
-    ax = fig.add_subplot()
-    ax.plot(_deg(r), r.friction_moment * 1e3, label="friction moment $M_f$")
-    ax.plot(_deg(r), r.moment * 1e3, label="film moment $M_h$", ls="--")
-    ax.set_ylabel("moment about the pin (N·mm)")
-    ax.set_title("Moments about the wrist pin")
-    ax.legend(loc="best", fontsize="small")
-    _crank_axis(ax)
-    return fig
+    series = (
+        (r.friction_moment * 1e3, "friction moment $M_f$"),
+        (r.moment * 1e3, "film moment $M_h$"),
+    )
+    return _pair_figure(r, series, "moment about the pin (N·mm)", "Moments about the wrist pin")
 
 
 def pressure_figure(r: Result) -> Figure:
