@@ -92,6 +92,30 @@ fn terminal_velocity_matches_the_squeeze_damping_matrix() {
     assert!(out.residual < 1e-9);
 }
 
+/// A sliding, compressing, tilted-film step: every term of the stepper is active.
+fn compression_step() -> StepInput {
+    StepInput {
+        crank_angle: 4.0,
+        dt: 1.0 / (60.0 * 360.0),
+        sliding_speed: -2.5,
+        band_end: 20e-3,
+        p_top: 9e5,
+        p_bottom: 1.148e5,
+        axial_force: 300.0,
+        tan_beta: -0.06,
+    }
+}
+
+/// The piston displaced and tilted (`e_t = 0.3 C`, `e_b = −0.2 C`), at rest.
+fn tilted(p: &PistonParams) -> State {
+    State {
+        e_top: 0.3 * p.clearance,
+        e_bottom: -0.2 * p.clearance,
+        v_top: 0.0,
+        v_bottom: 0.0,
+    }
+}
+
 /// The stepper's load functionals equal the kernel's integrals of the same field.
 #[test]
 fn stepper_loads_equal_film_solver_loads() {
@@ -99,24 +123,9 @@ fn stepper_loads_equal_film_solver_loads() {
     let grid = Grid::new(48, 16).unwrap();
     for cav in [Cavitation::None, Cavitation::Gumbel, Cavitation::Reynolds] {
         let mut st = Stepper::new(p, grid, cav).unwrap();
-        let (et, eb) = (0.3 * p.clearance, -0.2 * p.clearance);
-        st.set_state(State {
-            e_top: et,
-            e_bottom: eb,
-            v_top: 0.0,
-            v_bottom: 0.0,
-        })
-        .unwrap();
-        let input = StepInput {
-            crank_angle: 4.0,
-            dt: 1.0 / (60.0 * 360.0),
-            sliding_speed: -2.5,
-            band_end: 20e-3,
-            p_top: 9e5,
-            p_bottom: 1.148e5,
-            axial_force: 300.0,
-            tan_beta: -0.06,
-        };
+        let (et, eb) = (tilted(&p).e_top, tilted(&p).e_bottom);
+        st.set_state(tilted(&p)).unwrap();
+        let input = compression_step();
         let out = st.step(&input).unwrap();
         let film = FilmInput {
             radius: p.radius,
@@ -225,23 +234,8 @@ fn band_and_sparse_steppers_agree() {
     for cav in [Cavitation::Gumbel, Cavitation::Reynolds] {
         let run = |banded: bool| {
             let mut st = Stepper::with_solver(p, grid, cav, banded).unwrap();
-            st.set_state(State {
-                e_top: 0.3 * p.clearance,
-                e_bottom: -0.2 * p.clearance,
-                v_top: 0.0,
-                v_bottom: 0.0,
-            })
-            .unwrap();
-            let input = StepInput {
-                crank_angle: 4.0,
-                dt: 1.0 / (60.0 * 360.0),
-                sliding_speed: -2.5,
-                band_end: 20e-3,
-                p_top: 9e5,
-                p_bottom: 1.148e5,
-                axial_force: 300.0,
-                tan_beta: -0.06,
-            };
+            st.set_state(tilted(&p)).unwrap();
+            let input = compression_step();
             (0..5).map(|_| st.step(&input).unwrap()).last().unwrap()
         };
         let (a, b) = (run(true), run(false));
