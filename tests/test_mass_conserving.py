@@ -416,11 +416,18 @@ def test_paper_runs_on_the_mass_conserving_film(tmp_path: Path) -> None:
     # `pistondyn paper CASE --quick`: Table 2 and the design studies from a jfo baseline.
     case = tmp_path / "jfo.toml"
     # (The verdict check off: at the quick grid's coarser neighbour some rows settle, and
-    # their status would be grid_dependent, tests/test_verdict.py.)
-    Case().replace({"numerics.cavitation": "jfo", "numerics.verdict_check": "off"}).to_toml(case)
+    # their status would be grid_dependent, tests/test_verdict.py. 120 crank steps, a third
+    # of the default, keep the test at 30 s; the 5 µm row still drifts.)
+    Case().replace(
+        {
+            "numerics.cavitation": "jfo",
+            "numerics.verdict_check": "off",
+            "numerics.steps_per_cycle": 120,
+        }
+    ).to_toml(case)
     out = tmp_path / "paper"
     code = cli.main(["paper", str(case), "--quick", "--jobs", "1", "--out", str(out)])
     assert code == 0
     text = (out / "report.md").read_text(encoding="utf-8")
     assert "cavitation 'jfo'" in text
-    assert "drifting (no settled state, crown " in text  # the baseline row, in a few words
+    assert "drifting (no settled state, crown " in text  # a drifting row, in a few words
