@@ -1,8 +1,11 @@
-"""The ``pistondyn`` command: ``run``, ``sweep`` and ``paper``.
+"""The ``pistondyn`` command: ``run``, ``sweep``, ``paper``, ``states``, ``stability`` and
+``optimize``.
 
 Exit status: 0 on success, 1 on a physical or numerical failure (wall contact,
 non-convergence, an orbit that did not settle), 2 on bad input (case file, option, an
-output folder that cannot be written), 130 when interrupted.
+output folder that cannot be written), 130 when interrupted. ``stability`` maps where the
+orbit settles and where it does not: a point that drifts is its answer, not a failure, so
+it exits 0 once the map is written (1 only when no point produced a cycle).
 """
 
 from __future__ import annotations
@@ -392,6 +395,50 @@ def cmd_states(args: argparse.Namespace) -> int:
     return 0 if found.states else 1
 
 
+def cmd_stability(args: argparse.Namespace) -> int:
+    from pistondyn.stability import stability_map
+
+    case = _load_case(args.case)
+    vary = parse_vary(args.vary)
+    if args.states is not None and args.states < 1:
+        raise UsageError(f"--states {args.states}: must be >= 1 (starts per axis)")
+    out = writable_dir(args.out)
+    client = workers(args)
+
+    def progress(done: int, total: int, rec: dict[str, Any]) -> None:
+        vals = ", ".join(f"{k}={v}" for k, v in rec["values"].items())
+        print(f"[{done}/{total}] {vals}: {rec['status']} — {_record_text(rec)}", file=sys.stderr)
+
+    try:
+        found = stability_map(
+            case,
+            vary,
+            states=args.states,
+            jobs=args.jobs,
+            client=client,
+            out=out,
+            progress=progress,
+        )
+    finally:
+        if client is not None:
+            client.close()
+    frame = found.frame.copy()
+    frame["drift_um_per_cycle"] = frame["drift_rate_m_per_cycle"] * 1e6
+    shown = [
+        *found.fields,
+        "status",
+        "mu_max",
+        "stability_margin",
+        "drift_um_per_cycle",
+        *(q.key for q in (units.FRICTION_POWER, units.OIL_LEAKAGE, units.MIN_FILM)),
+        "contact",
+        *(["stable_states", "unstable_states"] if args.states is not None else []),
+    ]
+    print(frame[shown].to_string(index=False, float_format=lambda v: f"{v:.6g}"))
+    print(f"wrote {out / 'stability.csv'}, {out / 'stability.png'}")
+    return 0 if bool((found.frame["status"] != "failed").any()) else 1
+
+
 def _mult_text(m: complex) -> str:
     return f"{m.real:.6f}" if abs(m.imag) < 1e-12 else f"{m.real:.6f}{m.imag:+.6f}j"
 
@@ -550,6 +597,34 @@ def build_parser() -> argparse.ArgumentParser:
     stt.add_argument("--out", default="out/states", help="output folder (default: out/states/)")
     stt.add_argument("--quiet", action="store_true", help="no progress lines")
     stt.set_defaults(func=cmd_states, interrupted=RUN_INTERRUPTED)
+
+    sm = sub.add_parser(
+        "stability",
+        help="a stability map over two fields: |mu|max of the settled orbit, or the drift rate",
+    )
+    sm.add_argument("case", help="case file (TOML) the map starts from")
+    sm.add_argument(
+        "--vary",
+        action="append",
+        required=True,
+        metavar="FIELD=V1,V2,...",
+        help="dotted case field and its values (SI numbers); give exactly two, the map's axes",
+    )
+    sm.add_argument(
+        "--states",
+        type=int,
+        default=None,
+        metavar="N",
+        help="also find every settled state of each point from N×N starts (pistondyn states)",
+    )
+    sm.add_argument(
+        "--jobs", type=int, default=None, help="local worker processes (default: all cores)"
+    )
+    sm.add_argument("--dask", metavar="ADDRESS", help="run on a Dask cluster, e.g. tcp://host:8786")
+    sm.add_argument(
+        "--out", default="out/stability", help="output folder (default: out/stability/; resumable)"
+    )
+    sm.set_defaults(func=cmd_stability, interrupted=SWEEP_INTERRUPTED)
 
     op = sub.add_parser("optimize", help="the best design, or the Pareto front, over a box")
     op.add_argument("case", help="case file (TOML) the search starts from")

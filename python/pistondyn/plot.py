@@ -9,6 +9,7 @@ axes, never over the curves.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import numbers
 from collections.abc import Mapping, Sequence
@@ -323,3 +324,138 @@ def trend_figure(
     axes[-1].set_xlabel(xlabel)
     axes[0].set_title(title or f"Power, leakage and minimum film against {doc}")
     return fig
+
+
+def map_grid(frame: Any, fields: Sequence[str], column: str) -> tuple[Array, Array, Array]:
+    """``(x, y, values)`` of a numeric ``column`` of a two-field map (a
+    :func:`pistondyn.stability_map` frame): the sorted distinct values of ``fields[0]``
+    (``x``) and ``fields[1]`` (``y``), and ``values`` of shape ``(len(y), len(x))`` (nan
+    where a point has no row or no number)."""
+    x = np.array(sorted({float(v) for v in frame[fields[0]]}))
+    y = np.array(sorted({float(v) for v in frame[fields[1]]}))
+    values = np.full((len(y), len(x)), np.nan)
+    for _, row in frame.iterrows():
+        i = int(np.searchsorted(y, float(row[fields[1]])))
+        j = int(np.searchsorted(x, float(row[fields[0]])))
+        with contextlib.suppress(TypeError, ValueError):
+            values[i, j] = float(row[column])
+    return x, y, values
+
+
+def _cell_edges(v: Array) -> Array:
+    """Edges of the cells centred on the sorted values ``v`` (midpoints; a lone value gets
+    a cell of ±10 % of itself, or ±0.5 when it is 0)."""
+    if len(v) == 1:
+        half = 0.1 * abs(float(v[0])) or 0.5
+        return np.array([v[0] - half, v[0] + half])
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+
+
+STATUS_MARKS = {
+    "drifting": ("X", "tab:red", "drifting: no settled state (µm/cycle shown)"),
+    "not_settled": ("o", "0.4", "not settled within numerics.max_cycles"),
+    "grid_dependent": ("D", "tab:orange", "grid-dependent verdict (numerics.verdict_check)"),
+    "failed": ("x", "k", "failed (wall contact or no convergence)"),
+}
+"""How :func:`stability_map_figure` marks a point that has no settled state of its own:
+marker, colour, legend text."""
+
+
+def stability_map_figure(frame: Any, fields: Sequence[str], title: str = "") -> Figure:
+    """The stability map over two case fields (a :func:`pistondyn.stability_map` frame):
+    each settled point's cell coloured by the dominant cycle-map multiplier ``|μ|max``
+    (< 1: stable; the nearer 1, the slower a disturbance decays), the points without a
+    settled state marked by their status (a drifting point with its drift rate in µm per
+    cycle), and contours of friction power (W) and minimum film (µm) over the settled
+    points. The axes are the fields in engineering units."""
+    fx, fy = str(fields[0]), str(fields[1])
+    x, y, mu = map_grid(frame, (fx, fy), "mu_max")
+    _, _, power = map_grid(frame, (fx, fy), units.FRICTION_POWER.si_key)
+    _, _, film = map_grid(frame, (fx, fy), units.MIN_FILM.si_key)
+    _, _, settled = map_grid(frame, (fx, fy), "settled")
+    (doc_x, unit_x), (doc_y, unit_y) = Case.describe(fx), Case.describe(fy)
+    kx, label_x = units.field_axis_label(doc_x, unit_x, list(x))
+    ky, label_y = units.field_axis_label(doc_y, unit_y, list(y))
+    xs, ys = x * kx, y * ky
+    fig = Figure(figsize=(8.5, 5.5), layout="constrained")
+    ax = fig.add_subplot()
+    shown = np.where(settled == 1.0, mu, np.nan)
+    finite = shown[np.isfinite(shown)]
+    lo = float(np.min(finite)) if finite.size else 0.0
+    mesh = ax.pcolormesh(
+        _cell_edges(xs),
+        _cell_edges(ys),
+        np.ma.masked_invalid(shown),
+        cmap="viridis",
+        vmin=min(lo, 0.999),
+        vmax=1.0,
+        shading="flat",
+    )
+    fig.colorbar(mesh, ax=ax, label="dominant cycle-map multiplier |μ|max (settled)")
+    if finite.size:
+        for i, j in zip(*np.nonzero(np.isfinite(shown)), strict=True):
+            ax.annotate(
+                f"{shown[i, j]:.3f}",
+                (xs[j], ys[i]),
+                ha="center",
+                va="center",
+                fontsize=7,
+                color="w" if shown[i, j] < 0.5 * (lo + 1.0) else "k",
+            )
+    for status, (marker, colour, text) in STATUS_MARKS.items():
+        rows = frame[frame["status"] == status]
+        if not len(rows):
+            continue
+        px = rows[fx].to_numpy(dtype=float) * kx
+        py = rows[fy].to_numpy(dtype=float) * ky
+        ax.scatter(px, py, marker=marker, s=70, color=colour, label=text, zorder=3)
+        if status == "drifting":
+            for a, b, rate in zip(px, py, rows["drift_rate_m_per_cycle"], strict=True):
+                if _finite_number(rate):
+                    ax.annotate(
+                        f"{float(rate) * 1e6:.2g}",
+                        (a, b),
+                        xytext=(0, -11),
+                        textcoords="offset points",
+                        ha="center",
+                        va="top",
+                        fontsize=7,
+                        color=colour,
+                    )
+    for values, factor, colour, name in (
+        (power, 1.0, "w", "friction power (W)"),
+        (film, 1e6, "tab:red", "minimum film (µm)"),
+    ):
+        grid = np.where(settled == 1.0, values * factor, np.nan)
+        if len(xs) >= 2 and len(ys) >= 2 and int(np.isfinite(grid).sum()) >= 4:
+            cs = ax.contour(
+                xs,
+                ys,
+                np.ma.masked_invalid(grid),
+                levels=6,
+                colors=colour,
+                linewidths=0.9,
+                linestyles="--" if colour == "w" else "-",
+            )
+            ax.clabel(cs, fontsize=7, fmt="%.3g")
+            ax.plot(
+                [],
+                [],
+                ls="--" if colour == "w" else "-",
+                color=colour if colour != "w" else "0.5",
+                label=f"contours: {name}",
+            )
+    ax.set_xlabel(label_x)
+    ax.set_ylabel(label_y)
+    ax.set_title(title or "Stability map: |μ|max of the settled orbit")
+    if ax.get_legend_handles_labels()[0]:
+        _legend_beside(ax)
+    return fig
+
+
+def _finite_number(v: Any) -> bool:
+    try:
+        return math.isfinite(float(v))
+    except (TypeError, ValueError):
+        return False
