@@ -30,6 +30,7 @@ from pistondyn.errors import (
 from pistondyn.optimize import optimize
 from pistondyn.result import Result, Summary
 from pistondyn.simulate import simulate
+from pistondyn.stability import stability_map
 from pistondyn.states import settled_states
 from pistondyn.sweep import sweep  # the function; the module stays importable by name
 
@@ -65,5 +66,6 @@ __all__ = [
     "optimize",
     "settled_states",
     "simulate",
+    "stability_map",
     "sweep",
 ]

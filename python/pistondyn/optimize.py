@@ -15,6 +15,12 @@ infeasible with its reason and told to the study as failed; the study goes on.
 
 Objectives are summary figures (``pistondyn.units.SUMMARY`` names, SI): ``"friction_power"``
 is minimised, ``"max:min_film"`` maximised. Constraints read ``"min_film >= 1.5e-6"`` (SI).
+Besides the summary figures, :data:`DERIVED` names figures of the settled orbit that are not
+in the summary: ``stability_margin``, ``1 − |μ|max`` of the cycle map's multipliers
+(:func:`pistondyn.stability.stability_margin`; ``"max:stability_margin"`` designs for a
+stiffly held orbit, ``"stability_margin >= 0.05"`` asks that a disturbance shrink by at least
+5 % per cycle). A trial whose orbit did not settle has no margin: it is infeasible, as for
+every objective.
 """
 
 from __future__ import annotations
@@ -22,6 +28,7 @@ from __future__ import annotations
 import math
 import operator
 import re
+import tempfile
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -38,6 +45,8 @@ if TYPE_CHECKING:
     import pandas as pd
     from matplotlib.figure import Figure
 
+    from pistondyn.result import Result
+
 Direction = Literal["minimize", "maximize"]
 
 _OPS: dict[str, Callable[[float, float], bool]] = {
@@ -48,12 +57,39 @@ _OPS: dict[str, Callable[[float, float], bool]] = {
 }
 
 
+DERIVED: dict[str, units.Quantity] = {
+    "stability_margin": units.Quantity(
+        name="stability_margin",
+        label="stability margin 1 − |μ|max",
+        si_unit="-",
+        unit="-",
+        factor=1.0,
+        si_key="stability_margin",
+        key="stability_margin",
+        digits=4,
+    ),
+}
+"""Figures an objective or constraint may name besides the summary's, each computed from
+the trial's settled :class:`~pistondyn.result.Result` (:func:`_derived`): the stability
+margin ``1 − |μ|max`` (dimensionless)."""
+
+
 def _quantity(name: str, what: str) -> units.Quantity:
     for q in units.SUMMARY:
         if q.name == name:
             return q
-    names = ", ".join(q.name for q in units.SUMMARY)
+    if name in DERIVED:
+        return DERIVED[name]
+    names = ", ".join([*(q.name for q in units.SUMMARY), *DERIVED])
     raise CaseError(what, name, f"must be a summary figure, one of {names}")
+
+
+def _derived(name: str, result: Result) -> float:
+    """The :data:`DERIVED` figure ``name`` of a trial's result (nan: not settled)."""
+    from pistondyn.stability import stability_margin
+
+    assert name == "stability_margin", name
+    return stability_margin(result)
 
 
 @dataclass(frozen=True)
@@ -200,13 +236,9 @@ def optimize(
     case is recorded (``cases/``) and the tables and figures are written there
     (``trials.csv``, ``best.toml`` and ``convergence.png`` for one objective,
     ``pareto.csv`` and ``pareto.png`` for two). ``progress(done, total, row)`` is called
-    after each trial.
+    after each trial. An objective or constraint may name a summary figure or a
+    :data:`DERIVED` one (``stability_margin``).
     """
-    import optuna
-    import pandas as pd
-
-    from pistondyn.sweep import case_key, sweep
-
     if not isinstance(case, Case):
         raise CaseError("case", case, "must be a pistondyn.Case")
     if not isinstance(vary, Mapping):
@@ -256,6 +288,60 @@ def optimize(
         batch = max(batch, 2)
 
     out_dir = None if out is None else Path(out)
+    derived = sorted({x.name for x in (*objs, *cons) if x.name in DERIVED})
+    # A derived figure is read from the trial's stored result: without ``out`` the cases
+    # are recorded in a folder of their own, removed at the end.
+    scratch = (
+        tempfile.TemporaryDirectory(prefix="optimize-") if derived and out_dir is None else None
+    )
+    cases_dir = (
+        out_dir / "cases"
+        if out_dir is not None
+        else None
+        if scratch is None
+        else Path(scratch.name)
+    )
+    try:
+        return _study(
+            case,
+            ranges,
+            objs,
+            cons,
+            trials,
+            jobs,
+            client,
+            out_dir,
+            cases_dir,
+            derived,
+            batch,
+            seed,
+            progress,
+        )
+    finally:
+        if scratch is not None:
+            scratch.cleanup()
+
+
+def _study(
+    case: Case,
+    ranges: Mapping[str, Range],
+    objs: tuple[Objective, ...],
+    cons: tuple[Constraint, ...],
+    trials: int,
+    jobs: int | None,
+    client: Any,
+    out_dir: Path | None,
+    cases_dir: Path | None,
+    derived: Sequence[str],
+    batch: int,
+    seed: int,
+    progress: Callable[[int, int, dict[str, Any]], None] | None,
+) -> OptimizeResult:
+    import optuna
+    import pandas as pd
+
+    from pistondyn.sweep import case_key, load_results, sweep
+
     storage: Any = None
     if out_dir is not None:
         out_dir.mkdir(parents=True, exist_ok=True)
@@ -294,9 +380,17 @@ def optimize(
             zip=True,
             jobs=jobs,
             client=client,
-            out=None if out_dir is None else out_dir / "cases",
+            out=cases_dir,
         )
-        by_key = {str(r["key"]): r for _, r in frame.iterrows()}
+        by_key = {str(r["key"]): dict(r) for _, r in frame.iterrows()}
+        if derived:
+            assert cases_dir is not None
+            for (_, r), result in zip(
+                frame.iterrows(), load_results(cases_dir, frame), strict=True
+            ):
+                for name in derived:
+                    value = math.nan if result is None else _derived(name, result)
+                    by_key[str(r["key"])][name] = value
         for tr, ch in zip(asked, changes, strict=True):
             rec = by_key.get(case_key(case.replace(ch)))
             row = _trial_row(tr.number, ch, rec, objs, cons)
