@@ -288,7 +288,9 @@ def optimize(
         batch = max(batch, 2)
 
     out_dir = None if out is None else Path(out)
-    derived = sorted({x.name for x in (*objs, *cons) if x.name in DERIVED})
+    derived = sorted(
+        {o.name for o in objs if o.name in DERIVED} | {c.name for c in cons if c.name in DERIVED}
+    )
     # A derived figure is read from the trial's stored result: without ``out`` the cases
     # are recorded in a folder of their own, removed at the end.
     scratch = (
