@@ -20,7 +20,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
-from typing import Any, Literal, TypeAlias
+from typing import Any, ClassVar, Literal, TypeAlias
 
 import numpy as np
 
@@ -151,6 +151,12 @@ def one_of(*choices: str) -> Rule:
             raise CaseError(name, v, "must be " + text)
 
     return Rule(check)
+
+
+def _text(name: str, v: Any) -> None:
+    """Unset or a non-empty name (a fluid's: what it names is checked where it is used)."""
+    if v is not None and (not isinstance(v, str) or not v.strip()):
+        raise CaseError(name, v, "must be a name (text) or unset")
 
 
 def optional(inner: Rule) -> Rule:
@@ -575,16 +581,58 @@ class Contact(_Section):
         }
 
 
+_TEMPERATURE = within(-200.0, 400.0)
+_RATING_POINTS = ("ashrae_lbp",)
+_RATING_TEMPERATURES = (
+    "evaporating_temperature",
+    "condensing_temperature",
+    "suction_temperature",
+)
+DEFAULT_SUCTION_PRESSURE = 114.8e3
+"""Pa: the paper's suction pressure (R134a saturated at the ASHRAE LBP point's −23.3 °C)."""
+DEFAULT_DISCHARGE_PRESSURE = 1469.8e3
+"""Pa: the paper's discharge pressure (R134a saturated at 54.4 °C)."""
+DEFAULT_POLYTROPIC_EXPONENT = 1.10
+"""The paper's polytropic exponent, used when neither it nor a refrigerant is given."""
+
+
 @dataclass(frozen=True)
 class Operating(_Section):
-    """The operating point: speed and the refrigerant cycle pressures."""
+    """The operating point: speed and the refrigerant cycle's pressures.
+
+    The pressures are given either as numbers (``suction_pressure``,
+    ``discharge_pressure``; by default the paper's) or from a refrigerant: with
+    ``refrigerant`` (a CoolProp fluid name) and the rating temperatures
+    (``evaporating_temperature``, ``condensing_temperature``, ``suction_temperature``, °C)
+    or a named rating point (``rating_point = "ashrae_lbp"``: −23.3 / 54.4 / 32.2 °C) the
+    suction and discharge pressures are the fluid's saturation pressures at the evaporating
+    and condensing temperatures, and the polytropic exponent, unless given, is the
+    vapour's ``c_p/c_v`` at the suction state (:mod:`pistondyn.refrigerant`). The two ways
+    are alternatives: with a refrigerant the two pressure fields must be left at their
+    defaults. The pressures in use are :attr:`Case.suction_pressure`,
+    :attr:`Case.discharge_pressure` and :attr:`Case.polytropic_exponent`. CoolProp is
+    imported only for a case with a refrigerant."""
 
     _name = "operating"
     speed: float = spec(60.0, "Hz", "crank speed (revolutions per second)", within(1e-2, 1e3))
-    suction_pressure: float = spec(114.8e3, "Pa", "suction (crankcase) pressure", _PRESSURE)
-    discharge_pressure: float = spec(1469.8e3, "Pa", "discharge pressure", _PRESSURE)
-    polytropic_exponent: float = spec(
-        1.10, "-", "polytropic exponent n", between(1.0, 2.0, closed=True)
+    suction_pressure: float = spec(
+        DEFAULT_SUCTION_PRESSURE,
+        "Pa",
+        "suction (crankcase) pressure (not with operating.refrigerant)",
+        _PRESSURE,
+    )
+    discharge_pressure: float = spec(
+        DEFAULT_DISCHARGE_PRESSURE,
+        "Pa",
+        "discharge pressure (not with operating.refrigerant)",
+        _PRESSURE,
+    )
+    polytropic_exponent: float | None = spec(
+        None,
+        "-",
+        "polytropic exponent n (default: c_p/c_v at suction with a refrigerant, else 1.1)",
+        optional(between(1.0, 2.0, closed=True)),
+        number=True,
     )
     clearance_volume_ratio: float = spec(
         0.03, "-", "clearance volume over swept volume", within(1e-4, 1.0, open_hi=True)
@@ -595,6 +643,133 @@ class Operating(_Section):
         "measured (crank angle from TDC, pressure) pairs, replacing the ideal cycle",
         Rule(_pressure_table, _PRESSURE_TEXT),
     )
+    refrigerant: str | None = spec(
+        None,
+        "-",
+        "refrigerant, a CoolProp fluid name ('R134a', 'R600a', 'R290', 'R1234yf', ...): "
+        "the pressures at saturation instead of the two pressure fields",
+        Rule(lambda name, v: _text(name, v)),
+    )
+    rating_point: str | None = spec(
+        None,
+        "-",
+        "named rating point giving the three temperatures: 'ashrae_lbp' (−23.3, 54.4, 32.2 °C)",
+        optional(one_of(*_RATING_POINTS)),
+    )
+    evaporating_temperature: float | None = spec(
+        None,
+        "°C",
+        "evaporating temperature (with operating.refrigerant)",
+        optional(_TEMPERATURE),
+        number=True,
+    )
+    condensing_temperature: float | None = spec(
+        None,
+        "°C",
+        "condensing temperature (with operating.refrigerant)",
+        optional(_TEMPERATURE),
+        number=True,
+    )
+    suction_temperature: float | None = spec(
+        None,
+        "°C",
+        "return-gas temperature at the compressor inlet (with operating.refrigerant)",
+        optional(_TEMPERATURE),
+        number=True,
+    )
+
+    _point: ClassVar[tuple[float, float, float]]
+    """``(suction, discharge, exponent)`` in use, resolved once when the section is built
+    (an instance attribute, not a field: equal inputs give equal sections)."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        object.__setattr__(self, "_point", self._resolve())
+
+    def _resolve(self) -> tuple[float, float, float]:
+        """``(suction, discharge, exponent)`` in use; CoolProp only with a refrigerant."""
+        temps = [n for n in _RATING_TEMPERATURES if getattr(self, n) is not None]
+        if self.refrigerant is None:
+            for name in ("rating_point", *temps):
+                if getattr(self, name) is not None:
+                    raise CaseError(
+                        f"operating.{name}",
+                        getattr(self, name),
+                        "is used only with operating.refrigerant (the pressures at "
+                        "saturation); set operating.refrigerant or leave it unset",
+                    )
+            n = self.polytropic_exponent
+            return (
+                self.suction_pressure,
+                self.discharge_pressure,
+                DEFAULT_POLYTROPIC_EXPONENT if n is None else n,
+            )
+        for name, default in (
+            ("suction_pressure", DEFAULT_SUCTION_PRESSURE),
+            ("discharge_pressure", DEFAULT_DISCHARGE_PRESSURE),
+        ):
+            if getattr(self, name) != default:
+                raise CaseError(
+                    f"operating.{name}",
+                    getattr(self, name),
+                    f"operating.{name} and operating.refrigerant are alternatives (the "
+                    "refrigerant gives the pressures at saturation): leave the pressure at "
+                    "its default or unset the refrigerant",
+                )
+        from pistondyn import refrigerant  # CoolProp only for a case with a refrigerant
+
+        refrigerant.check_fluid_name(self.refrigerant)
+        if self.rating_point is not None:
+            if temps:
+                raise CaseError(
+                    f"operating.{temps[0]}",
+                    getattr(self, temps[0]),
+                    f"operating.rating_point = {self.rating_point!r} gives the three "
+                    "temperatures: leave operating.evaporating_temperature, "
+                    "condensing_temperature and suction_temperature unset, or unset the "
+                    "rating point",
+                )
+            rating = refrigerant.PRESETS[self.rating_point]
+        else:
+            for name in _RATING_TEMPERATURES:
+                if getattr(self, name) is None:
+                    raise CaseError(
+                        f"operating.{name}",
+                        None,
+                        "is needed with operating.refrigerant (or give operating.rating_point"
+                        " = 'ashrae_lbp')",
+                    )
+            rating = refrigerant.RatingPoint(
+                *(float(getattr(self, name)) for name in _RATING_TEMPERATURES)
+            )
+        point = refrigerant.operating_point(self.refrigerant, rating)
+        for name, p, t in (
+            ("evaporating_temperature", point.suction_pressure, rating.evaporating_temperature),
+            ("condensing_temperature", point.discharge_pressure, rating.condensing_temperature),
+        ):
+            if not _PRESSURE.bounds[0] <= p <= _PRESSURE.bounds[1]:  # type: ignore[index]
+                raise CaseError(
+                    f"operating.{name}",
+                    t,
+                    f"gives {self.refrigerant}'s saturation pressure {p:.4g} Pa, outside the "
+                    f"pressures a case may have ({_PRESSURE.text} Pa)",
+                )
+        n = self.polytropic_exponent
+        if n is None:
+            n = point.heat_capacity_ratio
+            if not 1.0 <= n <= 2.0:
+                raise CaseError(
+                    "operating.suction_temperature",
+                    rating.suction_temperature,
+                    f"gives c_p/c_v = {n:.4g} at suction, outside the polytropic exponent's "
+                    "range [1, 2]: give operating.polytropic_exponent",
+                )
+        return point.suction_pressure, point.discharge_pressure, n
+
+    def derived(self) -> tuple[str, ...]:
+        """Fields whose value is not used because other fields give it (the pressures with
+        a refrigerant): a case file shows them as comments."""
+        return () if self.refrigerant is None else ("suction_pressure", "discharge_pressure")
 
 
 @dataclass(frozen=True)
@@ -755,7 +930,7 @@ class Case:
                 f"must exceed the stroke {s:.6g} m by 5 % of the piston length "
                 "(else the piston nearly leaves the bore at BDC)",
             )
-        if o.discharge_pressure <= o.suction_pressure:
+        if o.refrigerant is None and o.discharge_pressure <= o.suction_pressure:
             raise CaseError(
                 "operating.discharge_pressure",
                 o.discharge_pressure,
@@ -800,7 +975,7 @@ class Case:
                     f"'reynolds'); numerics.cavitation is {n.cavitation!r} with threshold "
                     f"{n.cavitation_threshold!r}",
                 )
-            lowest, where = op.suction_pressure, "operating.suction_pressure"
+            lowest, where = self.suction_pressure, "the suction pressure"
             if op.pressure_table is not None:
                 table_min = min(p for _, p in op.pressure_table)
                 if table_min < lowest:
@@ -951,7 +1126,28 @@ class Case:
     def cavity_pressure(self) -> float:
         """The cavity pressure in use (Pa): ``oil.cavity_pressure``, or the suction pressure."""
         o = self.oil
-        return self.operating.suction_pressure if o.cavity_pressure is None else o.cavity_pressure
+        return self.suction_pressure if o.cavity_pressure is None else o.cavity_pressure
+
+    @property
+    def suction_pressure(self) -> float:
+        """The suction (crankcase) pressure in use (Pa, absolute): ``operating.suction_pressure``,
+        or with ``operating.refrigerant`` its saturation pressure at the evaporating
+        temperature."""
+        return self.operating._point[0]
+
+    @property
+    def discharge_pressure(self) -> float:
+        """The discharge pressure in use (Pa, absolute): ``operating.discharge_pressure``, or
+        with ``operating.refrigerant`` its saturation pressure at the condensing
+        temperature."""
+        return self.operating._point[1]
+
+    @property
+    def polytropic_exponent(self) -> float:
+        """The compression's polytropic exponent in use (-): ``operating.polytropic_exponent``;
+        unset, the refrigerant vapour's ``c_p/c_v`` at the suction state, or without a
+        refrigerant :data:`DEFAULT_POLYTROPIC_EXPONENT` (1.10, the paper's)."""
+        return self.operating._point[2]
 
     def replace(self, changes: Mapping[str, Any]) -> Case:
         """A new case with dotted fields changed, e.g. ``{"oil.viscosity": 7e-3}``. A table
@@ -982,14 +1178,16 @@ class Case:
         return dataclasses.replace(self, **updated)
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
-        """Nested plain values (``None`` fields left out), the TOML layout."""
+        """Nested plain values (``None`` fields and fields other fields give left out), the
+        TOML layout."""
         out: dict[str, dict[str, Any]] = {}
         for name in SECTIONS:
             sec = getattr(self, name)
             values = {}
+            derived = sec.derived() if hasattr(sec, "derived") else ()
             for f in dataclasses.fields(sec):
                 v = getattr(sec, f.name)
-                if v is None:
+                if v is None or f.name in derived:
                     continue
                 values[f.name] = [list(row) for row in v] if isinstance(v, tuple) else v
             out[name] = values
@@ -1041,11 +1239,16 @@ class Case:
         for name, cls in SECTIONS.items():
             sec = getattr(self, name)
             lines += ["", f"[{name}]"]
+            derived = sec.derived() if hasattr(sec, "derived") else ()
             for f in dataclasses.fields(cls):
                 v = getattr(sec, f.name)
                 rule = f.metadata["check"]
                 also = f"; {rule.text}" if isinstance(rule, Rule) and rule.text else ""
                 lines.append(f"# {f.metadata['doc']} ({f.metadata['unit']}){also}")
+                if f.name in derived:
+                    shown = _toml_value(getattr(self, f.name))
+                    lines.append(f"# {f.name} = {shown} (from operating.refrigerant)")
+                    continue
                 if v is None:
                     lines.append(f"# {f.name} = (unset)")
                     continue

@@ -96,8 +96,8 @@ def cylinder_pressure(case: Case, phi: Array) -> Array:
     swept = stroke(c)
     v_c = op.clearance_volume_ratio  # volumes over the swept volume
     v = v_c + s / swept
-    n = op.polytropic_exponent
-    ps, pd = op.suction_pressure, op.discharge_pressure
+    n = case.polytropic_exponent
+    ps, pd = case.suction_pressure, case.discharge_pressure
     expansion = np.maximum(pd * (v_c / v) ** n, ps)
     compression = np.minimum(ps * ((v_c + 1.0) / v) ** n, pd)
     return np.where(phi <= bdc_angle(c), expansion, compression)
@@ -123,7 +123,7 @@ def drive(case: Case, phi: Array) -> Drive:
     mo = motion(case.crank, case.operating.speed, phi)
     p = cylinder_pressure(case, phi)
     pis = case.piston
-    f_gas = (p - case.operating.suction_pressure) * math.pi * pis.radius**2
+    f_gas = (p - case.suction_pressure) * math.pi * pis.radius**2
     z1 = np.minimum(pis.length, case.bore.length - mo.displacement)
     return Drive(
         phi=mo.phi,

@@ -60,7 +60,7 @@ def _coolprop() -> ModuleType:
     return cp
 
 
-def _fluid(name: str, field: str) -> str:
+def check_fluid_name(name: str, field: str = "operating.refrigerant") -> str:
     """The CoolProp name of ``name``, or a :class:`CaseError` naming ``field``."""
     cp = _coolprop()
     if not isinstance(name, str) or not name.strip():
@@ -88,7 +88,7 @@ def saturation_pressure(
 ) -> float:
     """Saturation pressure (Pa, absolute) of ``fluid`` at ``temperature`` (°C), between
     its triple and critical points; outside them a :class:`CaseError` names ``field``."""
-    fluid = _fluid(fluid, "operating.refrigerant")
+    fluid = check_fluid_name(fluid)
     low, high = _limits(fluid)
     if not (math.isfinite(temperature) and low < temperature < high):
         raise CaseError(
