@@ -427,6 +427,7 @@ def cmd_stability(args: argparse.Namespace) -> int:
     shown = [
         *found.fields,
         "status",
+        "verdict",
         "mu_max",
         "stability_margin",
         "drift_um_per_cycle",

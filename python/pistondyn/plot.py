@@ -355,11 +355,10 @@ def _cell_edges(v: Array) -> Array:
 STATUS_MARKS = {
     "drifting": ("X", "tab:red", "drifting: no settled state (µm/cycle shown)"),
     "not_settled": ("o", "0.4", "not settled within numerics.max_cycles"),
-    "grid_dependent": ("D", "tab:orange", "grid-dependent verdict (numerics.verdict_check)"),
     "failed": ("x", "k", "failed (wall contact or no convergence)"),
 }
-"""How :func:`stability_map_figure` marks a point that has no settled state of its own:
-marker, colour, legend text."""
+"""How :func:`stability_map_figure` marks a point by its own verdict when it has no settled
+state: marker, colour, legend text. A grid-dependent verdict (``status``) is ringed too."""
 
 
 def stability_map_figure(frame: Any, fields: Sequence[str], title: str = "") -> Figure:
@@ -403,8 +402,9 @@ def stability_map_figure(frame: Any, fields: Sequence[str], title: str = "") -> 
                 fontsize=7,
                 color="w" if shown[i, j] < 0.5 * (lo + 1.0) else "k",
             )
+    verdicts = frame["verdict"] if "verdict" in frame else frame["status"]
     for status, (marker, colour, text) in STATUS_MARKS.items():
-        rows = frame[frame["status"] == status]
+        rows = frame[verdicts == status]
         if not len(rows):
             continue
         px = rows[fx].to_numpy(dtype=float) * kx
@@ -423,6 +423,19 @@ def stability_map_figure(frame: Any, fields: Sequence[str], title: str = "") -> 
                         fontsize=7,
                         color=colour,
                     )
+    doubtful = frame[frame["status"] == "grid_dependent"]
+    if len(doubtful):
+        ax.scatter(
+            doubtful[fx].to_numpy(dtype=float) * kx,
+            doubtful[fy].to_numpy(dtype=float) * ky,
+            marker="s",
+            s=260,
+            facecolors="none",
+            edgecolors="tab:orange",
+            linewidths=1.6,
+            zorder=4,
+            label="grid-dependent verdict (numerics.verdict_check)",
+        )
     for values, factor, colour, name in (
         (power, 1.0, "w", "friction power (W)"),
         (film, 1e6, "tab:red", "minimum film (µm)"),

@@ -7,6 +7,9 @@ same records (``cases/``) and the same resumable output folder — and the row r
 
 - ``status``: the sweep's (``ok``, ``not_settled``, ``drifting``, ``grid_dependent``,
   ``failed``);
+- ``verdict``: the case's own verdict on its own grid, before the grid check (``ok``,
+  ``not_settled``, ``drifting``, or ``failed``: no cycle, e.g. wall contact without the
+  contact model); ``status`` is ``grid_dependent`` where the next coarser grid disagrees;
 - ``settled``: the orbit settled on the case's own grid (``Result.converged``);
 - ``multiplier_1``, ``multiplier_2``: the eigenvalues of the cycle map's Jacobian ``∂P/∂x``
   at the settled orbit (the positions ``(e_top, e_bottom)`` at the start of the cycle, the
@@ -53,6 +56,7 @@ __all__ = [
 
 COLUMNS = (
     "status",
+    "verdict",
     "settled",
     "mu_max",
     "stability_margin",
@@ -216,8 +220,15 @@ def _stability_columns(rec: pd.Series[Any], result: Result | None) -> dict[str, 
     m1, m2 = ("", "") if result is None else (_multiplier_text(m) for m in result.multipliers)
     crown, skirt = rec["drift_crown_m_per_cycle"], rec["drift_skirt_m_per_cycle"]
     drift = [abs(float(v)) for v in (crown, skirt) if _finite(v)]
+    if result is None:
+        verdict = "failed"
+    elif result.converged:
+        verdict = "ok"
+    else:
+        verdict = "drifting" if result.drifting else "not_settled"
     return {
         "status": status,
+        "verdict": verdict,
         "settled": bool(settled),
         "mu_max": mu,
         "stability_margin": 1.0 - mu,
