@@ -169,3 +169,33 @@ def test_pareto_front_of_a_known_set() -> None:
     objs = (Objective("friction_power"), Objective("oil_leakage"))
     front = pareto_front(frame, objs)
     assert front["friction_power"].tolist() == [1.0, 2.0, 3.0]
+
+
+def test_the_stability_margin_is_an_objective_and_a_constraint() -> None:
+    # 1 − |μ|max of each trial against that of the trial's case settled on its own here;
+    # the constraint marks infeasible exactly the trials whose margin is below its bound.
+    coarse = {"numerics.n_theta": 16, "numerics.n_z": 5, "numerics.steps_per_cycle": 72}
+    case = Case().replace(coarse)
+    bound = 0.02
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        r = optimize(
+            case,
+            {"oil.viscosity": (1e-3, 5e-3)},
+            objectives=["max:stability_margin"],
+            constraints=[f"stability_margin >= {bound}", "min_film >= 1e-6"],
+            trials=5,
+        )
+        assert len(r.trials) == 5 and (r.trials["status"] == "ok").all()
+        for _, row in r.trials.iterrows():
+            own = simulate(case.replace({"oil.viscosity": float(row["oil.viscosity"])}))
+            margin = 1.0 - max(abs(m) for m in own.multipliers)
+            assert row["stability_margin"] == margin  # the same settling, bit for bit
+            assert 0.0 < margin < 1.0
+            assert row["feasible"] == (margin >= bound and own.summary.min_film >= 1e-6)
+    assert r.best is not None
+    feasible = r.trials[r.trials["feasible"]]
+    assert r.best["stability_margin"] == feasible["stability_margin"].max()
+    assert Objective.parse("max:stability_margin").direction == "maximize"
+    with pytest.raises(CaseError, match="stability_margin"):
+        Objective.parse("stability_marginal")
