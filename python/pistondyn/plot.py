@@ -373,9 +373,8 @@ def stability_map_figure(frame: Any, fields: Sequence[str], title: str = "") -> 
     _, _, power = map_grid(frame, (fx, fy), units.FRICTION_POWER.si_key)
     _, _, film = map_grid(frame, (fx, fy), units.MIN_FILM.si_key)
     _, _, settled = map_grid(frame, (fx, fy), "settled")
-    (doc_x, unit_x), (doc_y, unit_y) = Case.describe(fx), Case.describe(fy)
-    kx, label_x = units.field_axis_label(doc_x, unit_x, list(x))
-    ky, label_y = units.field_axis_label(doc_y, unit_y, list(y))
+    kx, label_x = _map_axis(fx, x)
+    ky, label_y = _map_axis(fy, y)
     xs, ys = x * kx, y * ky
     fig = Figure(figsize=(8.5, 5.5), layout="constrained")
     ax = fig.add_subplot()
@@ -465,6 +464,14 @@ def stability_map_figure(frame: Any, fields: Sequence[str], title: str = "") -> 
     if ax.get_legend_handles_labels()[0]:
         _legend_beside(ax)
     return fig
+
+
+def _map_axis(name: str, values: Array) -> tuple[float, str]:
+    """A map axis: ``(factor, label)``, the dotted field and its engineering unit
+    (``"skirt.barrel_height (µm)"``); the field's doc is often too long for an axis."""
+    _, unit = Case.describe(name)
+    factor, shown = units.engineering(unit, [float(v) for v in values])
+    return factor, name if shown in ("", "-") else f"{name} ({shown})"
 
 
 def _finite_number(v: Any) -> bool:
