@@ -6,6 +6,7 @@ at the pin and at the band's end, the friction power, the lateral kinetic energy
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
@@ -13,11 +14,22 @@ import numpy.typing as npt
 
 from pistondyn.case import Case
 from pistondyn.cycle_map import CaseMap, StepperCycle
+from pistondyn.errors import CaseError, ContactError, ConvergenceError, NumericalError
 from pistondyn.flows import oil_flows
 from pistondyn.messages import describe_drift, settled_message
 from pistondyn.result import Result
+from pistondyn.sequencing import (
+    RUNG_MAX_CYCLES,
+    CoarseOrbit,
+    Level,
+    Sequencing,
+    coarse_orbit,
+    counted,
+    lands_near,
+    not_sequenced_because,
+)
 from pistondyn.series import KEPT
-from pistondyn.settle import CycleReport, Progress, SettleResult, settle
+from pistondyn.settle import CycleReport, Progress, SettleResult, State, settle
 from pistondyn.walls import near_wall, wall_reach
 
 Array = npt.NDArray[np.float64]
@@ -100,14 +112,33 @@ def result_of(
     )
 
 
-def settle_case(case: Case, progress: Progress | None = None) -> Result:
+def settle_case(
+    case: Case,
+    progress: Progress | None = None,
+    sequencing: Sequencing | None = None,
+    levels: list[Level] | None = None,
+) -> Result:
     """Settle ``case`` once from its initial state and return the :class:`Result` of the
     settled (or last) cycle: no multistability or grid check, no warnings
-    (:func:`pistondyn.simulate` adds them)."""
+    (:func:`pistondyn.simulate` adds them).
+
+    ``sequencing`` (default: the case's ``numerics.sequencing``, ``"auto"`` where the case
+    has no such field): ``"auto"`` settles a coarse discretisation first and finishes on
+    the requested grid from its state (:mod:`pistondyn.sequencing`), falling back to the
+    requested grid's own settling from the start where that does not apply or lands
+    elsewhere; ``"off"``: that own settling only. ``levels``: the discretisations
+    ``(n_theta, n_z, steps)`` to sequence through, the requested one last (default
+    :func:`pistondyn.sequencing.ladder`). ``progress`` hears the requested grid's cycles
+    only."""
     t0 = time.perf_counter()
     n = case.numerics
+    # Until case.py declares numerics.sequencing, a case without the field is "auto".
+    mode = sequencing if sequencing is not None else getattr(n, "sequencing", "auto")
+    if mode not in ("auto", "off"):
+        raise CaseError("sequencing", mode, "must be 'auto' or 'off'")
     cmap = CaseMap(case)
     content_history: list[float] = []
+    calls, count = counted(cmap)
 
     def report(rep: CycleReport) -> None:
         if rep.kind != "jacobian":
@@ -115,18 +146,39 @@ def settle_case(case: Case, progress: Progress | None = None) -> Result:
         if progress is not None:
             progress(rep)
 
-    res = settle(
-        cmap,
-        (n.initial_e_top, n.initial_e_bottom, 0.0, 0.0),
-        scale=case.piston.clearance,
-        tol=n.periodic_tol,
-        max_cycles=n.max_cycles,
-        method=n.settle,
-        progress=report,
-        wall=wall_reach(case),
-        near_wall=near_wall(case),
-        fast=True,
-        tangent=cmap.tracking,
-        describe=lambda drift: describe_drift(case, drift),
-    )
+    def settle_from(start: State, budget: int, warm: bool) -> SettleResult[StepperCycle]:
+        return settle(
+            calls,
+            start,
+            scale=case.piston.clearance,
+            tol=n.periodic_tol,
+            max_cycles=budget,
+            method=n.settle,
+            progress=report,
+            wall=wall_reach(case),
+            near_wall=near_wall(case),
+            fast=True,
+            tangent=cmap.tracking,
+            describe=lambda drift: describe_drift(case, drift),
+            warm=warm,
+        )
+
+    start: State = (n.initial_e_top, n.initial_e_bottom, 0.0, 0.0)
+    if mode == "auto" and not_sequenced_because(case) is None:
+        seed = coarse_orbit(case, start, levels)
+        if isinstance(seed, CoarseOrbit):
+            try:
+                res = settle_from(seed.state, min(RUNG_MAX_CYCLES, n.max_cycles), warm=True)
+            except (ContactError, ConvergenceError, NumericalError):
+                res = None
+            if res is not None and lands_near(seed.state, res, case.piston.clearance):
+                res = dataclasses.replace(res, cycles=count[0])
+                return result_of(case, cmap, res, time.perf_counter() - t0, content_history)
+            content_history.clear()
+    # The requested grid's own settling from the start, after the cycles a sequenced try
+    # spent there (the same cap on the requested grid's cycles).
+    spent = count[0]
+    res = settle_from(start, n.max_cycles - spent, warm=False)
+    if spent:
+        res = dataclasses.replace(res, cycles=count[0])
     return result_of(case, cmap, res, time.perf_counter() - t0, content_history)

@@ -654,7 +654,9 @@ class _Solver(Generic[CycleT]):
         return self.result("not_settled", cycle, msg)
 
     # -- methods -----------------------------------------------------------------------
-    def solve(self, start: State, method: Method) -> SettleResult[CycleT]:
+    def solve(self, start: State, method: Method, warm: bool = False) -> SettleResult[CycleT]:
+        if warm:
+            return self.solve_warm(start, method)
         first = self.run(start)
         self.report("plain", math.nan, math.inf)
         self.note_drift(first)
@@ -673,6 +675,26 @@ class _Solver(Generic[CycleT]):
             return self.envelope(second)
         except _OutOfCyclesError:
             return self.not_settled(self.last_cycle if self.last_cycle is not None else last)
+        except _DriftingError as stop:
+            return self.drifting(stop.cycle, "it drifts into the wall")  # type: ignore[arg-type]
+
+    def solve_warm(self, start: State, method: Method) -> SettleResult[CycleT]:
+        """From a start whose rates are already the orbit's there: the first cycle is the
+        one the methods continue from (with its Jacobian for ``envelope``), no cycle to let
+        the rates settle."""
+        try:
+            first = self.run(start, jacobian=method == "envelope")
+            self.report("plain", math.nan, math.inf)
+            xs, ds = _x(first.start), _x(first.end) - _x(first.start)
+            self.initial = ((float(xs[0]), float(xs[1])), (float(ds[0]), float(ds[1])))
+            self.note_drift(first)
+            self.last_cycle = first
+            if method == "plain":
+                return self.plain(first)
+            return self.envelope(first)
+        except _OutOfCyclesError:
+            assert self.last_cycle is not None  # the first cycle fits: max_cycles >= 1
+            return self.not_settled(self.last_cycle)
         except _DriftingError as stop:
             return self.drifting(stop.cycle, "it drifts into the wall")  # type: ignore[arg-type]
 
@@ -818,6 +840,7 @@ def settle(
     describe: Callable[[Drift], str] | None = None,
     near_wall: float = NEAR_WALL,
     tangent: bool = False,
+    warm: bool = False,
 ) -> SettleResult[CycleT]:
     """Find a periodic cycle of ``cycle_map`` from ``start``.
 
@@ -833,7 +856,10 @@ def settle(
     fast fields and takes a ``basis`` (module docstring); ``tangent``: the map (also fast)
     takes ``jacobian=True`` and then returns a cycle whose ``jacobian`` is ``∂P/∂x`` at
     its start (the envelope's trials ask for it; finite differences are not needed);
-    ``describe`` says a
+    ``warm``: the start's rates are already the orbit's near it (carried from a settled
+    cycle of a coarser discretisation, :mod:`pistondyn.sequencing`), so the first cycle
+    is not spent letting them settle: it is the one the method continues from (for
+    ``envelope`` with its Jacobian); ``describe`` says a
     :class:`Drift` in words (for messages). A trial state of the envelope
     method whose cycle fails (wall contact, a failed iteration) shortens the step; on the
     trajectory the error propagates, its message ending with the drift the orbit was on.
@@ -857,4 +883,4 @@ def settle(
     solver: _Solver[CycleT] = _Solver(
         cycle_map, scale, tol, max_cycles, progress, wall, fast, describe, near_wall, tangent
     )
-    return solver.solve(start, method)
+    return solver.solve(start, method, warm)
