@@ -342,16 +342,6 @@ def map_grid(frame: Any, fields: Sequence[str], column: str) -> tuple[Array, Arr
     return x, y, values
 
 
-def _cell_edges(v: Array) -> Array:
-    """Edges of the cells centred on the sorted values ``v`` (midpoints; a lone value gets
-    a cell of ±10 % of itself, or ±0.5 when it is 0)."""
-    if len(v) == 1:
-        half = 0.1 * abs(float(v[0])) or 0.5
-        return np.array([v[0] - half, v[0] + half])
-    mid = 0.5 * (v[1:] + v[:-1])
-    return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
-
-
 STATUS_MARKS = {
     "drifting": ("X", "tab:red", "drifting: no settled state (µm/cycle shown)"),
     "not_settled": ("o", "0.4", "not settled within numerics.max_cycles"),
@@ -363,11 +353,16 @@ state: marker, colour, legend text. A grid-dependent verdict (``status``) is rin
 
 def stability_map_figure(frame: Any, fields: Sequence[str], title: str = "") -> Figure:
     """The stability map over two case fields (a :func:`pistondyn.stability_map` frame):
-    each settled point's cell coloured by the dominant cycle-map multiplier ``|μ|max``
-    (< 1: stable; the nearer 1, the slower a disturbance decays), the points without a
-    settled state marked by their status (a drifting point with its drift rate in µm per
-    cycle), and contours of friction power (W) and minimum film (µm) over the settled
-    points. The axes are the fields in engineering units."""
+    one cell per point of the grid (equal cells, ticks at the fields' values in
+    engineering units), a settled point's cell coloured by the dominant cycle-map
+    multiplier ``|μ|max`` (< 1: stable; the nearer 1, the slower a disturbance decays) and
+    labelled with it; a drifting point's cell hatched red with its drift rate (µm per
+    cycle), a point not settled within ``numerics.max_cycles`` or failed grey with its
+    marker; a grid-dependent verdict ringed. Contours of friction power (W, dashed) and
+    minimum film (µm, solid) run over the settled cells, drawn in the cells' index
+    coordinates (linear between neighbouring points)."""
+    from matplotlib.patches import Rectangle
+
     fx, fy = str(fields[0]), str(fields[1])
     x, y, mu = map_grid(frame, (fx, fy), "mu_max")
     _, _, power = map_grid(frame, (fx, fy), units.FRICTION_POWER.si_key)
@@ -375,15 +370,15 @@ def stability_map_figure(frame: Any, fields: Sequence[str], title: str = "") -> 
     _, _, settled = map_grid(frame, (fx, fy), "settled")
     kx, label_x = _map_axis(fx, x)
     ky, label_y = _map_axis(fy, y)
-    xs, ys = x * kx, y * ky
-    fig = Figure(figsize=(8.5, 5.5), layout="constrained")
+    ix, iy = np.arange(len(x), dtype=float), np.arange(len(y), dtype=float)
+    fig = Figure(figsize=(9.5, 5.5), layout="constrained")
     ax = fig.add_subplot()
     shown = np.where(settled == 1.0, mu, np.nan)
     finite = shown[np.isfinite(shown)]
     lo = float(np.min(finite)) if finite.size else 0.0
     mesh = ax.pcolormesh(
-        _cell_edges(xs),
-        _cell_edges(ys),
+        np.arange(len(x) + 1) - 0.5,
+        np.arange(len(y) + 1) - 0.5,
         np.ma.masked_invalid(shown),
         cmap="viridis",
         vmin=min(lo, 0.999),
@@ -391,29 +386,48 @@ def stability_map_figure(frame: Any, fields: Sequence[str], title: str = "") -> 
         shading="flat",
     )
     fig.colorbar(mesh, ax=ax, label="dominant cycle-map multiplier |μ|max (settled)")
-    if finite.size:
-        for i, j in zip(*np.nonzero(np.isfinite(shown)), strict=True):
-            ax.annotate(
-                f"{shown[i, j]:.3f}",
-                (xs[j], ys[i]),
-                ha="center",
-                va="center",
-                fontsize=7,
-                color="w" if shown[i, j] < 0.5 * (lo + 1.0) else "k",
-            )
+    for i, j in zip(*np.nonzero(np.isfinite(shown)), strict=True):
+        ax.annotate(
+            f"{shown[i, j]:.4f}",
+            (ix[j], iy[i] + 0.3),
+            ha="center",
+            va="center",
+            fontsize=7,
+            color="w" if shown[i, j] < 0.5 * (lo + 1.0) else "k",
+        )
     verdicts = frame["verdict"] if "verdict" in frame else frame["status"]
+
+    def cell(row: Any) -> tuple[float, float]:
+        return (
+            float(np.searchsorted(x, float(row[fx]))),
+            float(np.searchsorted(y, float(row[fy]))),
+        )
+
     for status, (marker, colour, text) in STATUS_MARKS.items():
         rows = frame[verdicts == status]
         if not len(rows):
             continue
-        px = rows[fx].to_numpy(dtype=float) * kx
-        py = rows[fy].to_numpy(dtype=float) * ky
+        at = [cell(row) for _, row in rows.iterrows()]
+        for a, b in at:
+            ax.add_patch(
+                Rectangle(
+                    (a - 0.5, b - 0.5),
+                    1.0,
+                    1.0,
+                    facecolor="mistyrose" if status == "drifting" else "0.9",
+                    hatch="//" if status == "drifting" else None,
+                    edgecolor=colour if status == "drifting" else "0.7",
+                    lw=0.0,
+                    zorder=1,
+                )
+            )
+        px, py = [a for a, _ in at], [b for _, b in at]
         ax.scatter(px, py, marker=marker, s=70, color=colour, label=text, zorder=3)
         if status == "drifting":
             for a, b, rate in zip(px, py, rows["drift_rate_m_per_cycle"], strict=True):
                 if _finite_number(rate):
                     ax.annotate(
-                        f"{float(rate) * 1e6:.2g}",
+                        f"{float(rate) * 1e6:.2g} µm/cycle",
                         (a, b),
                         xytext=(0, -11),
                         textcoords="offset points",
@@ -421,43 +435,44 @@ def stability_map_figure(frame: Any, fields: Sequence[str], title: str = "") -> 
                         va="top",
                         fontsize=7,
                         color=colour,
+                        zorder=4,
                     )
     doubtful = frame[frame["status"] == "grid_dependent"]
     if len(doubtful):
+        at = [cell(row) for _, row in doubtful.iterrows()]
         ax.scatter(
-            doubtful[fx].to_numpy(dtype=float) * kx,
-            doubtful[fy].to_numpy(dtype=float) * ky,
+            [a for a, _ in at],
+            [b for _, b in at],
             marker="s",
-            s=260,
+            s=420,
             facecolors="none",
             edgecolors="tab:orange",
             linewidths=1.6,
             zorder=4,
             label="grid-dependent verdict (numerics.verdict_check)",
         )
-    for values, factor, colour, name in (
-        (power, 1.0, "w", "friction power (W)"),
-        (film, 1e6, "tab:red", "minimum film (µm)"),
+    for values, factor, colour, style, name in (
+        (power, 1.0, "w", "--", "friction power (W)"),
+        (film, 1e6, "tab:red", "-", "minimum film (µm)"),
     ):
         grid = np.where(settled == 1.0, values * factor, np.nan)
-        if len(xs) >= 2 and len(ys) >= 2 and int(np.isfinite(grid).sum()) >= 4:
+        if len(ix) >= 2 and len(iy) >= 2 and int(np.isfinite(grid).sum()) >= 4:
             cs = ax.contour(
-                xs,
-                ys,
+                ix,
+                iy,
                 np.ma.masked_invalid(grid),
                 levels=6,
                 colors=colour,
                 linewidths=0.9,
-                linestyles="--" if colour == "w" else "-",
+                linestyles=style,
+                zorder=2,
             )
             ax.clabel(cs, fontsize=7, fmt="%.3g")
-            ax.plot(
-                [],
-                [],
-                ls="--" if colour == "w" else "-",
-                color=colour if colour != "w" else "0.5",
-                label=f"contours: {name}",
-            )
+            ax.plot([], [], ls=style, color="0.5" if colour == "w" else colour, label=name)
+    ax.set_xticks(ix, [f"{v * kx:.4g}" for v in x])
+    ax.set_yticks(iy, [f"{v * ky:.4g}" for v in y])
+    ax.set_xlim(-0.5, len(x) - 0.5)
+    ax.set_ylim(-0.5, len(y) - 0.5)
     ax.set_xlabel(label_x)
     ax.set_ylabel(label_y)
     ax.set_title(title or "Stability map: |μ|max of the settled orbit")
