@@ -16,7 +16,14 @@ from pistondyn import outcome as outcome_module
 from pistondyn.cycle_map import CaseMap
 from pistondyn.errors import CaseError
 from pistondyn.outcome import settle_case
-from pistondyn.sequencing import COARSE, CoarseOrbit, ladder, not_sequenced_because
+from pistondyn.sequencing import (
+    COARSE,
+    SEPARATRIX_MARGIN,
+    CoarseOrbit,
+    coarse_orbit,
+    ladder,
+    not_sequenced_because,
+)
 
 C = Case().piston.clearance
 TOL = Case().numerics.periodic_tol
@@ -88,6 +95,27 @@ def test_the_sequenced_baseline_lands_where_the_requested_grid_does(side: str) -
     assert one_more_cycle_repeats(seq) < TOL
 
 
+def test_a_start_between_the_grids_basin_boundaries_lands_where_the_requested_grid_does() -> None:
+    # Along the line from the centre to (−0.5, −0.3) C the baseline's side flips at
+    # 0.5444–0.5449 of the way on the coarse 24×8/90 and at 0.5508–0.5518 on 48×16/360
+    # (bisections of the settled side, measured; docs/performance.md). At 0.5476, the
+    # middle of the band between, the coarse phase alone would land on the anti-thrust
+    # node and the requested grid settles on the thrust side: the coarse trajectory passed
+    # the saddle's stable manifold too near, so the requested grid settles from the start.
+    t = 0.5476
+    case = Case().replace(
+        {"numerics.initial_e_top": -0.5 * t * C, "numerics.initial_e_bottom": -0.3 * t * C}
+    )
+    seed = coarse_orbit(case, (-0.5 * t * C, -0.3 * t * C, 0.0, 0.0))
+    assert isinstance(seed, CoarseOrbit)
+    assert seed.state[0] < 0  # the coarse side: anti-thrust
+    assert seed.separatrix < SEPARATRIX_MARGIN * C  # achieved ~5e-4 C
+    seq, own = quiet(case, "auto"), quiet(case, "off")
+    assert own.start_state is not None and own.start_state[0] > 0  # the requested grid's
+    assert_same_settled_state(seq, own, sensitivity=5.0)
+    assert seq.start_state == own.start_state  # the same path: the unsequenced one
+
+
 def test_a_contact_case_sequenced_settles_on_its_own_state() -> None:
     # The 1 mPa·s oil in asperity contact (tests/test_contact.py, 24×8: sequenced by its
     # crank steps, the coarse phase at 24×8 with 90). Achieved: starts 1e-6 C apart.
@@ -128,6 +156,8 @@ def test_what_is_not_sequenced() -> None:
     assert "jfo" in str(not_sequenced_because(base.replace({"numerics.cavitation": "jfo"})))
     assert "plain" in str(not_sequenced_because(base.replace({"numerics.settle": "plain"})))
     assert "max_cycles" in str(not_sequenced_because(base.replace({"numerics.max_cycles": 5})))
+    fd = base.replace({"numerics.jacobian": "differences"})
+    assert "tangent" in str(not_sequenced_because(fd))
     tiny = base.replace(
         {"numerics.n_theta": 24, "numerics.n_z": 8, "numerics.steps_per_cycle": 180}
     )

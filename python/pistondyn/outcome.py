@@ -23,10 +23,11 @@ from pistondyn.sequencing import (
     CoarseOrbit,
     Level,
     Sequencing,
+    accepts,
     coarse_orbit,
     counted,
-    lands_near,
     not_sequenced_because,
+    promising,
 )
 from pistondyn.series import KEPT
 from pistondyn.settle import CycleReport, Progress, SettleResult, State, settle
@@ -166,12 +167,12 @@ def settle_case(
     start: State = (n.initial_e_top, n.initial_e_bottom, 0.0, 0.0)
     if mode == "auto" and not_sequenced_because(case) is None:
         seed = coarse_orbit(case, start, levels)
-        if isinstance(seed, CoarseOrbit):
+        if isinstance(seed, CoarseOrbit) and promising(seed, case.piston.clearance):
             try:
                 res = settle_from(seed.state, min(RUNG_MAX_CYCLES, n.max_cycles), warm=True)
             except (ContactError, ConvergenceError, NumericalError):
                 res = None
-            if res is not None and lands_near(seed.state, res, case.piston.clearance):
+            if res is not None and accepts(seed, res, case.piston.clearance):
                 res = dataclasses.replace(res, cycles=count[0])
                 return result_of(case, cmap, res, time.perf_counter() - t0, content_history)
             content_history.clear()
