@@ -231,6 +231,50 @@ def _profile_table(name: str, v: Any) -> None:
         last = z
 
 
+def _triples(name: str, v: Any, what: str) -> list[tuple[Any, Any, Any]]:
+    """The rows of a table of triples (a sequence or an ``n × 3`` array)."""
+    if isinstance(v, np.ndarray):
+        v = v.tolist()
+    if isinstance(v, str | bytes) or not isinstance(v, Sequence) or len(v) < 2:
+        raise CaseError(name, v, f"must be at least two {what} rows")
+    rows = []
+    for k, row in enumerate(v):
+        if isinstance(row, np.ndarray):
+            row = row.tolist()
+        if isinstance(row, str | bytes) or not isinstance(row, Sequence) or len(row) != 3:
+            raise CaseError(f"{name}[{k}]", row, f"must be a {what} row")
+        rows.append((row[0], row[1], row[2]))
+    return rows
+
+
+_TABLE_TEMPERATURE = within(-100.0, 300.0)
+_FRACTION = within(0.0, 1.0)
+_VISCOSITY = within(1e-6, 1e2)
+_SOLUBILITY_TEXT = (
+    f"isotherms: rows (T °C {_TABLE_TEMPERATURE.text}, p Pa {_PRESSURE.text}, w "
+    f"{_FRACTION.text}), T increasing by blocks, p increasing on each"
+)
+_MIXTURE_TEXT = (
+    f"isotherms: rows (T °C {_TABLE_TEMPERATURE.text}, w {_FRACTION.text}, μ Pa·s "
+    f"{_VISCOSITY.text}), T increasing by blocks, w increasing on each"
+)
+
+
+def _dilution_table(columns: tuple[Rule, Rule, Rule], what: str, abscissa: str) -> Check:
+    def check(name: str, v: Any) -> None:
+        if v is None:
+            return
+        rows = _triples(name, v, what)
+        for k, row in enumerate(rows):
+            for j, rule in enumerate(columns):
+                rule(f"{name}[{k}][{j}]", row[j])
+        from pistondyn.dilution import check_table
+
+        check_table(name, [(float(a), float(b), float(c)) for a, b, c in rows], abscissa)
+
+    return check
+
+
 def _positive(name: str, v: Any) -> None:
     if _number(name, v) <= 0.0:
         raise CaseError(name, v, "must be > 0")
@@ -262,7 +306,7 @@ def spec(default: Any, unit: str, doc: str, check: Check, *, number: bool = Fals
     )
 
 
-_TABLES = ("pressure_table", "profile_table")
+_TABLES = ("pressure_table", "profile_table", "solubility_table", "viscosity_table")
 """Fields holding tables of pairs (TOML arrays of two-element arrays)."""
 
 
@@ -283,7 +327,7 @@ class _Section:
             elif isinstance(f.default, int):
                 object.__setattr__(self, f.name, int(v))
             elif f.name in _TABLES and v is not None:
-                table = tuple((float(a), float(p)) for a, p in v)
+                table = tuple(tuple(float(x) for x in row) for row in v)
                 object.__setattr__(self, f.name, table)
 
     _name = ""
@@ -454,6 +498,77 @@ class Oil(_Section):
         "density at the oil temperature",
         optional(between(500.0, 2000.0)),
         number=True,
+    )
+    dilution: Literal["none", "table", "flory_huggins"] = spec(
+        "none",
+        "-",
+        "refrigerant dissolved in the oil, saturated at oil.temperature and the suction "
+        "pressure: 'none', 'table' (oil.solubility_table, oil.viscosity_table) or "
+        "'flory_huggins' (with operating.refrigerant: Flory–Huggins, Grunberg–Nissan)",
+        one_of("none", "table", "flory_huggins"),
+    )
+    """With dilution the film's viscosity is the mixture's (:attr:`Case.viscosity`,
+    :attr:`Case.dilution`, :mod:`pistondyn.dilution`) at ``oil.temperature`` (the sump's and
+    the film's). ``"table"``: the oil maker's data, the undiluted oil included (w = 0 rows);
+    ``"flory_huggins"``: the undiluted oil's viscosity is ``oil.viscosity`` or, with the
+    Walther fields, their line at ``oil.temperature``."""
+    solubility_table: tuple[tuple[float, float, float], ...] | None = spec(
+        None,
+        "°C, Pa, kg/kg",
+        "dilution 'table': solubility isotherms (T, p, refrigerant mass fraction w); w linear "
+        "in p from (0, 0), linear in T between isotherms",
+        Rule(
+            _dilution_table(
+                (_TABLE_TEMPERATURE, _PRESSURE, _FRACTION), "(T °C, p Pa, w)", "pressures"
+            ),
+            _SOLUBILITY_TEXT,
+        ),
+    )
+    viscosity_table: tuple[tuple[float, float, float], ...] | None = spec(
+        None,
+        "°C, kg/kg, Pa·s",
+        "dilution 'table': mixture viscosity isotherms (T, w, μ); ln μ linear in w and in T",
+        Rule(
+            _dilution_table(
+                (_TABLE_TEMPERATURE, _FRACTION, _VISCOSITY), "(T °C, w, μ Pa·s)", "fractions"
+            ),
+            _MIXTURE_TEXT,
+        ),
+    )
+    flory_huggins_r: float | None = spec(
+        None,
+        "-",
+        "dilution 'flory_huggins': the oil's segment number r (Φ₂ = r x₂/(x₁ + r x₂))",
+        optional(within(1.0, 1e3)),
+        number=True,
+    )
+    flory_huggins_w0: float | None = spec(
+        None,
+        "K",
+        "dilution 'flory_huggins': w₀ of χ = (w₀/T)(1 + w₁/T)",
+        optional(within(-1e4, 1e4)),
+        number=True,
+    )
+    flory_huggins_w1: float | None = spec(
+        None,
+        "K",
+        "dilution 'flory_huggins': w₁ of χ = (w₀/T)(1 + w₁/T)",
+        optional(within(-1e4, 1e4)),
+        number=True,
+    )
+    molar_mass: float | None = spec(
+        None,
+        "kg/mol",
+        "dilution 'flory_huggins': the oil's molar mass (mole ↔ mass fractions)",
+        optional(within(0.01, 100.0)),
+        number=True,
+    )
+    viscosity_interaction: float = spec(
+        0.0,
+        "-",
+        "dilution 'flory_huggins': Grunberg–Nissan's G₁₂ in ln μ = x₁ ln μ₁ + x₂ ln μ₂ + "
+        "x₁x₂G₁₂ (0: ideal log mixing)",
+        within(-50.0, 50.0),
     )
 
 
@@ -891,6 +1006,9 @@ class Case:
     operating: Operating = field(default_factory=Operating)
     numerics: Numerics = field(default_factory=Numerics)
 
+    _dilution: ClassVar[Any]
+    """The sump oil's dilution, resolved once when the case is built (not a field)."""
+
     def __post_init__(self) -> None:
         for name, cls in SECTIONS.items():
             if not isinstance(getattr(self, name), cls):
@@ -954,6 +1072,7 @@ class Case:
         self._check_cavitation()
         self._check_oil()
         self._check_skirt()
+        object.__setattr__(self, "_dilution", self._dilute())
         for name, e in (
             ("initial_e_top", n.initial_e_top),
             ("initial_e_bottom", n.initial_e_bottom),
@@ -995,9 +1114,35 @@ class Case:
                 f"'jfo' (it is {n.cavitation!r})",
             )
 
+    _TABLE_FIELDS = ("solubility_table", "viscosity_table")
+    _FLORY_HUGGINS_FIELDS = (
+        "flory_huggins_r",
+        "flory_huggins_w0",
+        "flory_huggins_w1",
+        "molar_mass",
+    )
+
     def _check_oil(self) -> None:
         o = self.oil
         walther = ("viscosity_40c", "viscosity_100c", "density")
+        self._check_dilution_fields()
+        if o.dilution == "table":
+            for name in walther:
+                if getattr(o, name) is not None:
+                    raise CaseError(
+                        f"oil.{name}",
+                        getattr(o, name),
+                        "is not used with oil.dilution = 'table' (the viscosity table gives "
+                        "the oil's viscosity, undiluted included): leave it unset",
+                    )
+            if o.viscosity != Oil.viscosity:
+                raise CaseError(
+                    "oil.viscosity",
+                    o.viscosity,
+                    "is replaced by oil.viscosity_table with oil.dilution = 'table': leave it "
+                    "at its default",
+                )
+            return
         if o.temperature is None:
             for name in walther:
                 if getattr(o, name) is not None:
@@ -1008,6 +1153,9 @@ class Case:
                         "equation); set oil.temperature or leave it unset",
                     )
             return
+        given = [name for name in walther if getattr(o, name) is not None]
+        if o.dilution == "flory_huggins" and not given:
+            return  # the undiluted oil's viscosity is oil.viscosity at oil.temperature
         for name in walther:
             if getattr(o, name) is None:
                 raise CaseError(
@@ -1041,6 +1189,77 @@ class Case:
                 f"gives ν = {nu:.3g} mm²/s, below {oil.MIN_KINEMATIC} mm²/s, the range of "
                 "ASTM D341's Walther form",
             )
+
+    def _check_dilution_fields(self) -> None:
+        """Each way's fields given with it and only with it."""
+        o = self.oil
+        needed = {
+            "none": (),
+            "table": self._TABLE_FIELDS,
+            "flory_huggins": self._FLORY_HUGGINS_FIELDS,
+        }[o.dilution]
+        for name in (*self._TABLE_FIELDS, *self._FLORY_HUGGINS_FIELDS):
+            v = getattr(o, name)
+            if name in needed and v is None:
+                raise CaseError(
+                    f"oil.{name}", None, f"is needed with oil.dilution = {o.dilution!r}"
+                )
+            if name not in needed and v is not None:
+                raise CaseError(
+                    f"oil.{name}",
+                    v,
+                    f"is not used with oil.dilution = {o.dilution!r}: leave it unset",
+                )
+        if o.dilution != "flory_huggins" and o.viscosity_interaction != 0.0:
+            raise CaseError(
+                "oil.viscosity_interaction",
+                o.viscosity_interaction,
+                "is used only with oil.dilution = 'flory_huggins': leave it 0",
+            )
+        if o.dilution == "none":
+            return
+        if o.temperature is None:
+            raise CaseError(
+                "oil.temperature",
+                None,
+                f"is needed with oil.dilution = {o.dilution!r}: the sump's (and the film's) "
+                "temperature, where the oil is saturated with refrigerant",
+            )
+        if o.dilution == "flory_huggins" and self.operating.refrigerant is None:
+            raise CaseError(
+                "oil.dilution",
+                o.dilution,
+                "'flory_huggins' needs operating.refrigerant (its vapour pressure, fugacity "
+                "and liquid viscosity)",
+            )
+
+    def _dilute(self) -> Any:
+        """The sump oil's :class:`~pistondyn.dilution.Dilution` (``None`` without)."""
+        o = self.oil
+        if o.dilution == "none":
+            return None
+        from pistondyn import dilution
+
+        assert o.temperature is not None
+        if o.dilution == "table":
+            assert o.solubility_table is not None and o.viscosity_table is not None
+            w = dilution.table_solubility(o.solubility_table, o.temperature, self.suction_pressure)
+            mu = dilution.table_viscosity(o.viscosity_table, o.temperature, w)
+            return dilution.Dilution(mass_fraction=w, viscosity=mu)
+        assert self.operating.refrigerant is not None
+        assert o.flory_huggins_r is not None and o.flory_huggins_w0 is not None
+        assert o.flory_huggins_w1 is not None and o.molar_mass is not None
+        return dilution.correlation(
+            self.operating.refrigerant,
+            o.temperature,
+            self.suction_pressure,
+            r=o.flory_huggins_r,
+            w0=o.flory_huggins_w0,
+            w1=o.flory_huggins_w1,
+            oil_molar_mass=o.molar_mass,
+            oil_viscosity=self._undiluted_viscosity(),
+            interaction=o.viscosity_interaction,
+        )
 
     def _check_skirt(self) -> None:
         sk, p = self.skirt, self.piston
@@ -1114,13 +1333,25 @@ class Case:
     @property
     def viscosity(self) -> float:
         """The film's dynamic viscosity (Pa·s): ``oil.viscosity``, or with
-        ``oil.temperature`` the Walther equation's ``ρ ν(T)``."""
+        ``oil.temperature`` the Walther equation's ``ρ ν(T)``; with ``oil.dilution`` the
+        mixture's (:attr:`dilution`)."""
+        if self._dilution is not None:
+            return float(self._dilution.viscosity)
+        return self._undiluted_viscosity()
+
+    def _undiluted_viscosity(self) -> float:
         o = self.oil
-        if o.temperature is None:
+        if o.temperature is None or o.viscosity_40c is None:
             return o.viscosity
-        assert o.viscosity_40c is not None and o.viscosity_100c is not None
-        assert o.density is not None
+        assert o.viscosity_100c is not None and o.density is not None
         return oil.dynamic_viscosity(o.temperature, o.viscosity_40c, o.viscosity_100c, o.density)
+
+    @property
+    def dilution(self) -> Any:
+        """The sump oil saturated with refrigerant (a :class:`pistondyn.dilution.Dilution`:
+        the dissolved mass fraction, the mixture's viscosity), or ``None`` without
+        ``oil.dilution``."""
+        return self._dilution
 
     @property
     def cavity_pressure(self) -> float:

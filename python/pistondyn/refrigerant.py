@@ -50,7 +50,7 @@ class RefrigerantUnavailableError(PistondynError):
     installed."""
 
 
-def _coolprop() -> ModuleType:
+def coolprop() -> ModuleType:
     try:
         import CoolProp.CoolProp as cp  # noqa: N813 (the library's own spelling)
     except ImportError as err:  # pragma: no cover - exercised only without CoolProp
@@ -62,7 +62,7 @@ def _coolprop() -> ModuleType:
 
 def check_fluid_name(name: str, field: str = "operating.refrigerant") -> str:
     """The CoolProp name of ``name``, or a :class:`CaseError` naming ``field``."""
-    cp = _coolprop()
+    cp = coolprop()
     if not isinstance(name, str) or not name.strip():
         raise CaseError(field, name, "must be a CoolProp fluid name such as 'R134a'")
     try:
@@ -76,7 +76,7 @@ def check_fluid_name(name: str, field: str = "operating.refrigerant") -> str:
 
 def _limits(fluid: str) -> tuple[float, float]:
     """The saturation line's range (°C): from the triple point to the critical point."""
-    cp = _coolprop()
+    cp = coolprop()
     return (
         cp.PropsSI("T_triple", fluid) - ZERO_CELSIUS,
         cp.PropsSI("Tcrit", fluid) - ZERO_CELSIUS,
@@ -97,12 +97,12 @@ def saturation_pressure(
             f"must lie on {fluid}'s saturation line, between its triple point "
             f"({low:.2f} °C) and critical point ({high:.2f} °C)",
         )
-    return float(_coolprop().PropsSI("P", "T", temperature + ZERO_CELSIUS, "Q", 0.0, fluid))
+    return float(coolprop().PropsSI("P", "T", temperature + ZERO_CELSIUS, "Q", 0.0, fluid))
 
 
 def heat_capacity_ratio(fluid: str, temperature: float, pressure: float) -> float:
     """``c_p/c_v`` (-) of ``fluid`` vapour at ``temperature`` (°C) and ``pressure`` (Pa)."""
-    cp = _coolprop()
+    cp = coolprop()
     t = temperature + ZERO_CELSIUS
     return float(cp.PropsSI("CPMASS", "T", t, "P", pressure, fluid)) / float(
         cp.PropsSI("CVMASS", "T", t, "P", pressure, fluid)

@@ -186,6 +186,12 @@ class Summary:
     lateral_step_dissipation: float
     """What the implicit (backward Euler) velocity step dissipates over the cycle,
     ``½ Σ_k Δv_kᵀ M Δv_k`` with the lateral mass matrix ``M`` (J; ``O(Δt)``)."""
+    film_viscosity: float
+    """The film's dynamic viscosity (Pa·s, :attr:`Case.viscosity`): the oil's, or with
+    ``oil.dilution`` the mixture's."""
+    dissolved_fraction: float
+    """Refrigerant mass fraction of the sump oil and the film (kg/kg, ``oil.dilution``; nan
+    without)."""
     cycles: int
     """Cycles simulated to settle (Jacobian probes included)."""
     multistable: bool | None = None
@@ -575,6 +581,10 @@ class Result:
             peak_lateral_energy=float(kinetic[j]),
             peak_lateral_energy_angle=float(self.crank_angle[j]),
             **lateral_energy_terms(self),
+            film_viscosity=self.case.viscosity,
+            dissolved_fraction=math.nan
+            if self.case.dilution is None
+            else float(self.case.dilution.mass_fraction),
             cycles=self.cycles,
             multistable=None if self.other_states is None else len(self.other_states) > 0,
             plausibility=plausibility(

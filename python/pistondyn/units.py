@@ -111,6 +111,10 @@ SUMMARY: tuple[Quantity, ...] = (
     Quantity("lateral_step_dissipation", "lateral energy the implicit step dissipates",
              "J", "µJ", 1e6, "lateral_step_dissipation_J", "lateral_step_dissipation_uJ",
              digits=3, optional=True, sci=True),
+    Quantity("film_viscosity", "film viscosity", "Pa·s", "mPa·s", 1e3, "film_viscosity_Pa_s",
+             "film_viscosity_mPa_s", digits=4),
+    Quantity("dissolved_fraction", "refrigerant dissolved in the oil", "kg/kg", "wt%", 100.0,
+             "dissolved_fraction", "dissolved_fraction_pct", digits=3, optional=True),
 )  # fmt: skip
 """The summary figures in display order (:class:`pistondyn.Summary` has each ``name``)."""
 
