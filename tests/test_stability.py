@@ -168,6 +168,25 @@ def test_a_point_that_does_not_settle_is_marked_with_the_drift_it_was_measured_o
     assert (tmp_path / "stability.png").stat().st_size > 10_000
 
 
+def test_with_states_every_settled_state_is_counted_by_its_multipliers() -> None:
+    # The coarse baseline has a thrust-side focus, an anti-thrust node and a saddle between
+    # them (docs/exploration.md at 48×16; the same three here): each state's kind agrees
+    # with its |μ|max, and the centred start's orbit is one of the stable ones.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        found = stability_map(
+            gumbel(), {"piston.pin_z": [11e-3], "oil.viscosity": [5e-3]}, states=2, jobs=1
+        )
+    row = found.frame.iloc[0]
+    assert (row["stable_states"], row["unstable_states"]) == (2, 1)
+    listed = [part.rsplit(" |mu|max ", 1) for part in row["states"].split("; ")]
+    for kind, mu in listed:
+        assert (float(mu) < 1.0) == kind.startswith("stable"), (kind, mu)
+    stable_mu = [float(mu) for kind, mu in listed if kind.startswith("stable")]
+    # Measured 1e-6 relative (the same orbit settled from another start, to 1e-4 C).
+    assert min(abs(m - row["mu_max"]) for m in stable_mu) < 1e-4 * row["mu_max"]
+
+
 def test_the_cli_writes_the_table_and_the_map(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
