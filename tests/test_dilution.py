@@ -45,12 +45,12 @@ def test_flory_huggins_predicts_the_published_r134a_pec9_points() -> None:
     err = np.array([predicted_mole_fraction(t, p) / x - 1.0 for t, p, x in PEC9])
     assert np.max(np.abs(err)) < 0.05
     assert np.sqrt(np.mean(err**2)) < 0.025
-    assert abs(np.mean(err)) < 0.01  # no bias: 0.1 % measured
+    assert abs(np.mean(err)) < 0.01  # no bias: +0.3 % measured
 
 
 def test_the_plain_pressure_ratio_is_not_the_activity() -> None:
     """Why a = p/p_sat misses the published points: R134a's vapour at 0.1–1.2 MPa is not
-    ideal (φ = 0.83–0.98). With p/p_sat the mole fraction comes out 4–36 % low, worst at
+    ideal (φ = 0.87–0.98). With p/p_sat the mole fraction comes out 3.5–36 % low, worst at
     363 K; fugacities without the Poynting factor still 11 % low."""
     from pistondyn.refrigerant import saturation_pressure
 
@@ -116,6 +116,35 @@ def test_log_viscosity_interpolates_the_published_isotherm() -> None:
     inner = w[1:-1] <= 0.5
     assert np.max(np.abs(np.array(log_err)[inner])) < 0.05
     assert np.max(np.abs(log_err)) < np.max(np.abs(lin_err))
+
+
+def test_grunberg_nissan_against_the_published_isotherm() -> None:
+    """The mixing rule against isobutane in LAB ISO 5 at 80 °C (mole fractions with the oil's
+    200 g/mol; the pure liquid's viscosity from CoolProp). Measured: ideal log mixing
+    (G₁₂ = 0) is 25–48 % low at every point; G₁₂ fitted by least squares on ln μ (2.44)
+    brings it within 13 % up to w = 0.32, 16 % to w = 0.68 and 35 % at w = 0.92."""
+    from pistondyn.refrigerant import coolprop
+
+    cp = coolprop()
+    m1 = float(cp.PropsSI("M", "IsoButane"))
+    mix = HOT[HOT[:, 4] > 0]
+    x = np.array([d.mole_fraction(w, m1, 0.200) for w in mix[:, 4]])
+    mu1 = np.array([cp.PropsSI("V", "T", t, "Q", 0.0, "IsoButane") for t in mix[:, 0]])
+    mu, mu2 = mix[:, 3] * 1e-3, HOT[0, 3] * 1e-3
+
+    def err(g: float) -> np.ndarray:
+        return (
+            np.array([d.grunberg_nissan(a, b, mu2, g) for a, b in zip(x, mu1, strict=True)]) / mu
+            - 1
+        )
+
+    assert np.all(err(0.0) < -0.24) and np.min(err(0.0)) > -0.49
+    excess = np.log(mu) - x * np.log(mu1) - (1 - x) * np.log(mu2)
+    g = float(np.dot(x * (1 - x), excess) / np.dot(x * (1 - x), x * (1 - x)))
+    assert g == pytest.approx(2.44, abs=0.01)
+    fitted = err(g)
+    assert np.max(np.abs(fitted[mix[:, 4] <= 0.32])) < 0.13
+    assert np.max(np.abs(fitted[mix[:, 4] <= 0.68])) < 0.17
 
 
 def test_tables_reproduce_their_rows_and_interpolate_monotonically() -> None:
