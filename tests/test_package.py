@@ -75,12 +75,20 @@ def pistondyn_imports(path: Path) -> set[str]:
 
 
 def test_case_and_kinematics_import_no_circle() -> None:
-    # The case knows its own stroke (Crank.stroke); kinematics builds on the case.
-    assert pistondyn_imports(PACKAGE / "case.py") == {
+    # The case knows its own stroke (Crank.stroke); kinematics builds on the case. The case
+    # reads only modules below it (the oil's and refrigerant's properties, the dilution),
+    # none of which reads the case.
+    below = {
         "pistondyn._core",
         "pistondyn.errors",
         "pistondyn.oil",
+        "pistondyn.refrigerant",
+        "pistondyn.dilution",
     }
+    assert pistondyn_imports(PACKAGE / "case.py") <= below
+    for name in below - {"pistondyn._core", "pistondyn.errors"}:
+        module = PACKAGE / f"{name.removeprefix('pistondyn.')}.py"
+        assert "pistondyn.case" not in pistondyn_imports(module), name
     assert pistondyn_imports(PACKAGE / "oil.py") == {"pistondyn.errors"}
     assert "pistondyn.case" in pistondyn_imports(PACKAGE / "kinematics.py")
 

@@ -2,7 +2,7 @@
 
 use crate::assemble::Stencil;
 use crate::cavitation::jfo::{self, Content, Jfo};
-use crate::cavitation::{self, Cavitation};
+use crate::cavitation::{self, Cavitation, GumbelFlows, Scheme};
 use crate::error::{all_finite, invalid, positive, Result, Value};
 use crate::film::FilmInput;
 use crate::grid::Grid;
@@ -67,7 +67,8 @@ impl FilmSolver {
     /// `method` `Auto` is resolved for `grid` here (`FilmSolver::method` tells the choice).
     pub fn new(grid: Grid, cavitation: Cavitation, method: Method) -> Result<Self> {
         let method = method.resolve(grid)?;
-        if cavitation == Cavitation::Jfo && matches!(method, Method::Sor(_)) {
+        let conserving = cavitation.scheme() == Scheme::MassConserving;
+        if conserving && matches!(method, Method::Sor(_)) {
             // Refused here rather than on every solve.
             return Err(invalid(
                 "method",
@@ -91,7 +92,7 @@ impl FilmSolver {
         let factor = match method {
             Method::Sor(_) => None,
             // The mass-conserving film has its own (LU) factorisation, made on first use.
-            _ if cavitation == Cavitation::Jfo => None,
+            _ if conserving => None,
             m => Some(Factor::new(grid, m)?),
         };
         Ok(Self {
@@ -269,9 +270,12 @@ impl FilmSolver {
         input: &FilmInput,
         interrupted: &Interrupt<'_>,
     ) -> Result<FilmSolution> {
-        if self.cavitation == Cavitation::Jfo {
-            return self.solve_jfo(input, &Jfo::default(), None, None, interrupted);
-        }
+        let model = match self.cavitation.scheme() {
+            Scheme::MassConserving => {
+                return self.solve_jfo(input, &Jfo::default(), None, None, interrupted);
+            }
+            Scheme::Superposed(model) => model,
+        };
         input.validate()?;
         let grid = self.grid;
         let st = Stencil::new(grid, input);
@@ -282,10 +286,10 @@ impl FilmSolver {
             crate::error::pressure("cavity_pressure", p)?;
         }
         let gas = cavitation::threshold(&st, input, self.threshold);
-        let (raw, held, iterations) = match (self.method, self.cavitation) {
-            (Method::Sor(opts), cav) => {
+        let (raw, held, iterations) = match self.method {
+            Method::Sor(opts) => {
                 let mut p = gas.clone();
-                let lower = (cav == Cavitation::Reynolds).then_some(gas.as_slice());
+                let lower = model.holds_set().then_some(gas.as_slice());
                 let stats = solve::sor(&st, &f, &mut p, lower, opts, interrupted)?;
                 let held = lower.map(|g| {
                     p.iter()
@@ -299,7 +303,7 @@ impl FilmSolver {
                 });
                 (p, held, stats.iterations)
             }
-            (_, Cavitation::Reynolds) => {
+            _ if model.holds_set() => {
                 let max_it = self.max_active_set_iterations;
                 let s = active_set(
                     self.factor()?,
@@ -328,17 +332,12 @@ impl FilmSolver {
         all_finite("the film pressure", &raw)?;
         let residual = relative_residual(&st, &f, &raw, held.as_deref(), input.p_bottom);
         let n = grid.half_nodes();
-        let (pressure, flags) = match self.cavitation {
-            Cavitation::None => (raw.clone(), vec![false; n]),
-            Cavitation::Gumbel => {
-                let (mut clamped, mut flags) = (vec![0.0; n], vec![false; n]);
-                cavitation::clamp(&raw, &gas, &mut clamped, &mut flags);
-                (clamped, flags)
-            }
-            _ => (raw.clone(), held.unwrap_or_else(|| vec![false; n])),
-        };
+        let held = held.unwrap_or_else(|| vec![false; n]);
+        let (mut pressure, mut flags) = (vec![0.0; n], vec![false; n]);
+        model.load_field(&raw, &gas, &held, &mut pressure, &mut flags);
         // Flows from the field the equation was solved for (the linear one for Gumbel).
-        let loads = loads::integrate(input, &st, &pressure, &raw);
+        let p_flow = model.flow_field(&raw, &pressure, GumbelFlows::Linear);
+        let loads = loads::integrate(input, &st, &pressure, p_flow);
         all_finite(
             "a film load",
             &[

@@ -1,17 +1,31 @@
-//! Cavitation models: the gas line, Gümbel's clamp and the Swift–Stieber held set.
+//! The cavitation model, one concept: the choice `Cavitation`, the threshold, and one
+//! module per model (`full_film`, `gumbel`, `swift_stieber`, `jfo`).
 //!
 //! The cavitation threshold is the gas line `p_g(z)`, linear between the end pressures
 //! (docs/theory.md). `None` keeps the full (Sommerfeld) film, `Gumbel` solves the linear
 //! problem and replaces `p < p_g` by `p_g` in the load integrals, `Reynolds` imposes
 //! `p >= p_g` with complementarity, which at the rupture boundary gives `p = p_g` and zero
-//! normal gradient; `Jfo` conserves the oil (`jfo`). The film solver and the stepper share
-//! every step defined here.
+//! normal gradient; `Jfo` conserves the oil (`jfo`).
+//!
+//! Two schemes solve a model (`Cavitation::scheme`): the first three are `Superposed`
+//! (the pressure is linear in the squeeze velocities for a fixed set of cavitated nodes;
+//! `Superposed`'s methods are everything the film solver and the stepper ask of them), the
+//! mass-conserving film its own Newton (`jfo`). The only `match` on the choice is here.
 
+pub mod full_film;
+pub mod gumbel;
 pub mod jfo;
+pub mod response;
+pub mod swift_stieber;
+
+pub use gumbel::GumbelFlows;
+pub use response::Response;
 
 use crate::assemble::Stencil;
 use crate::error::{invalid, Error, Result, Value};
 use crate::film::FilmInput;
+use crate::loads::LoadWeights;
+use crate::solve::LinearParts;
 
 /// The cavitation model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -44,7 +58,40 @@ impl std::str::FromStr for Cavitation {
     }
 }
 
+/// A model solved by superposition: for a fixed set of held nodes the pressure is linear in
+/// the squeeze velocities (`LinearParts`); the model says what the set is and how the loads
+/// and flows are read from the linear field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Superposed {
+    /// `none`: the full film (`full_film`).
+    FullFilm,
+    /// `gumbel`: the clamp after the linear solve (`gumbel`).
+    Gumbel,
+    /// `reynolds`: the Swift–Stieber held set (`swift_stieber`).
+    SwiftStieber,
+}
+
+/// How a model is solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scheme {
+    /// By superposition of linear parts (`Superposed`).
+    Superposed(Superposed),
+    /// Pressure and oil content in one semismooth Newton (`jfo`), with the equations of
+    /// motion in the stepper.
+    MassConserving,
+}
+
 impl Cavitation {
+    /// How this model is solved.
+    pub fn scheme(self) -> Scheme {
+        match self {
+            Self::None => Scheme::Superposed(Superposed::FullFilm),
+            Self::Gumbel => Scheme::Superposed(Superposed::Gumbel),
+            Self::Reynolds => Scheme::Superposed(Superposed::SwiftStieber),
+            Self::Jfo => Scheme::MassConserving,
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Self::None => "none",
@@ -106,48 +153,77 @@ pub fn threshold(stencil: &Stencil, input: &FilmInput, constant: Option<f64>) ->
     out
 }
 
-/// Gümbel's clamp: `max(p, p_g)` into `out`, and `flags[k] = p_k < p_g,k`.
-pub fn clamp(p: &[f64], gas: &[f64], out: &mut [f64], flags: &mut [bool]) {
-    for k in 0..p.len() {
-        let below = p[k] < gas[k];
-        flags[k] = below;
-        out[k] = if below { gas[k] } else { p[k] };
+/// The superposed models' part of the film solver and the stepper.
+impl Superposed {
+    /// Whether the model imposes `p >= p_g` on a set of held nodes solved with the pressure
+    /// (the linear solves then hold those nodes at the threshold).
+    pub fn holds_set(self) -> bool {
+        matches!(self, Self::SwiftStieber)
     }
-}
 
-/// One primal–dual update of the Swift–Stieber held set (Hintermüller, Ito & Kunisch 2003)
-/// for the pressure `p` of the current set: a held node is released when its multiplier
-/// `λ = (K p − f)_k` pulls the film up (`λ < 0`), a free node is held when `p < p_g`.
-/// Returns whether the set changed. The decision tolerance is round-off of the absolute
-/// pressures in play (`p_ends` are the end pressures).
-pub fn update_held(
-    st: &Stencil,
-    p: &[f64],
-    f: &[f64],
-    gas: &[f64],
-    p_ends: (f64, f64),
-    held: &mut [bool],
-) -> bool {
-    let g = st.grid;
-    let pscale = p
-        .iter()
-        .fold(p_ends.0.abs().max(p_ends.1.abs()), |a, &v| a.max(v.abs()))
-        .max(f64::MIN_POSITIVE);
-    let tol = 1e-10 * pscale;
-    let mut changed = false;
-    for i in 0..g.n_half() {
-        for j in 1..g.n_z - 1 {
-            let k = g.node(i, j);
-            let now = if held[k] {
-                st.apply(p, i, j) - f[k] > -tol * st.diagonal(i, j)
-            } else {
-                p[k] < gas[k] - tol
-            };
-            if now != held[k] {
-                held[k] = now;
-                changed = true;
-            }
+    /// One update of the held set for the linear field `p` of source `f` (see
+    /// `swift_stieber::update_held`); whether it changed (never, without a set).
+    pub fn update_set(
+        self,
+        st: &Stencil,
+        p: &[f64],
+        f: &[f64],
+        gas: &[f64],
+        p_ends: (f64, f64),
+        held: &mut [bool],
+    ) -> bool {
+        match self {
+            Self::SwiftStieber => swift_stieber::update_held(st, p, f, gas, p_ends, held),
+            Self::FullFilm | Self::Gumbel => false,
         }
     }
-    changed
+
+    /// The step's response of the loads to the new velocities for the linear parts of one
+    /// held set: affine, or Gümbel's clamp of it.
+    pub fn response<'a>(
+        self,
+        parts: &'a LinearParts,
+        w: &'a LoadWeights,
+        gas: &'a [f64],
+    ) -> Response<'a> {
+        match self {
+            Self::Gumbel => Response::clamp(parts, w, gas),
+            Self::FullFilm | Self::SwiftStieber => Response::linear(parts, w),
+        }
+    }
+
+    /// The pressure the loads integrate (`out`) and the cavitated nodes (`flags`) of the
+    /// linear field `p` with threshold `gas` and held set `held`.
+    pub fn load_field(
+        self,
+        p: &[f64],
+        gas: &[f64],
+        held: &[bool],
+        out: &mut [f64],
+        flags: &mut [bool],
+    ) {
+        match self {
+            Self::FullFilm => full_film::load_field(p, out, flags),
+            Self::Gumbel => gumbel::clamp(p, gas, out, flags),
+            Self::SwiftStieber => swift_stieber::load_field(p, gas, held, out, flags),
+        }
+    }
+
+    /// The field the end flows are integrated from: the linear field `p`, or for Gümbel
+    /// with `GumbelFlows::Clamped` the load field `p_load`.
+    pub fn flow_field<'a>(self, p: &'a [f64], p_load: &'a [f64], flows: GumbelFlows) -> &'a [f64] {
+        match (self, flows) {
+            (Self::Gumbel, GumbelFlows::Clamped) => p_load,
+            _ => p,
+        }
+    }
+
+    /// The sensitivity `dp` of the linear field `p` to a position, as the load field sees
+    /// it (Gümbel's clamped nodes sit at the threshold, which does not move with the piston).
+    pub fn mask_sensitivity(self, p: &[f64], gas: &[f64], dp: &mut [f64]) {
+        match self {
+            Self::Gumbel => gumbel::mask_sensitivity(p, gas, dp),
+            Self::FullFilm | Self::SwiftStieber => {}
+        }
+    }
 }

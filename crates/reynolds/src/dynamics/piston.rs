@@ -1,7 +1,8 @@
 //! The piston, its state, what drives a crank step and what a step records.
 
 use crate::cavitation::Cavitation;
-use crate::error::{finite, invalid, positive, Error, Result, Value};
+pub use crate::cavitation::GumbelFlows;
+use crate::error::{finite, invalid, positive, Result};
 
 /// The piston: mass, inertia, geometry, clearance and oil. SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -62,39 +63,6 @@ impl PistonParams {
     /// Inertia about the centre of mass, `I_g = I_pin − m (z_g − z_pin)²` (kg·m²).
     pub fn inertia_cg(&self) -> f64 {
         self.inertia_pin - self.mass * (self.cg_z - self.pin_z).powi(2)
-    }
-}
-
-/// Which pressure field Gümbel's end flows are integrated from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum GumbelFlows {
-    /// The linear (unclamped) field the equation was solved for: it conserves mass.
-    Linear,
-    /// The clamped field the loads use: consistent with the loads, not mass-conserving.
-    Clamped,
-}
-
-impl std::str::FromStr for GumbelFlows {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "linear" => Ok(Self::Linear),
-            "clamped" => Ok(Self::Clamped),
-            other => Err(invalid(
-                "gumbel_flows",
-                Value::Name(other.to_string()),
-                "must be 'linear' or 'clamped'",
-            )),
-        }
-    }
-}
-
-impl GumbelFlows {
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Linear => "linear",
-            Self::Clamped => "clamped",
-        }
     }
 }
 

@@ -13,16 +13,16 @@
 //!
 //! Then `e^{n+1} = e^n + v Δt`. Implicit in the stiff squeeze damping, explicit in position.
 
-use super::piston::{GumbelFlows, Model, PistonParams, State, StepInput, StepOutput};
+use super::piston::{Model, PistonParams, State, StepInput, StepOutput};
 use crate::assemble::Stencil;
 use crate::cavitation::jfo::{self, Content, Coupling, Problem};
-use crate::cavitation::{self, Cavitation};
+use crate::cavitation::{self, Cavitation, Response, Scheme, Superposed};
 use crate::contact::{Asperity, ContactLoads};
 use crate::error::{all_finite, finite, invalid, positive, pressure, Error, Result, Value};
 use crate::film::{FilmInput, Profile};
 use crate::grid::Grid;
 use crate::loads::{self, LoadWeights};
-use crate::solve::{self, linear_parts, BandLu, Factor, Interrupt, LinearParts, Method};
+use crate::solve::{self, linear_parts, BandLu, Factor, Interrupt, Method};
 use nalgebra::{Matrix2, Vector2};
 
 /// The film solved in the last step: its input (positions held at the step's start,
@@ -162,89 +162,6 @@ impl Coupling for MotionCoupling<'_> {
 
     fn scale(&self) -> [f64; 2] {
         self.scale
-    }
-}
-
-/// The film's loads as functions of the new velocities `v` for one cavitation set.
-enum Response<'a> {
-    /// Affine in `v`: `base + v_t d[0] + v_b d[1]` (`none`, `reynolds` and `jfo` with a
-    /// fixed set).
-    Affine {
-        base: [f64; 4],
-        d: [[f64; 4]; 2],
-        /// `Σ|w_k p_k|` of the base field (the round-off scale of `base`).
-        magnitude: [f64; 4],
-    },
-    /// Gümbel: the clamp of the linear parts.
-    Clamp {
-        parts: &'a LinearParts,
-        w: &'a LoadWeights,
-        gas: &'a [f64],
-        /// Load derivatives of the unclamped field, `[∂/∂v_t, ∂/∂v_b]`.
-        d: [[f64; 4]; 2],
-    },
-}
-
-impl<'a> Response<'a> {
-    fn linear(parts: &'a LinearParts, w: &'a LoadWeights) -> Self {
-        Self::Affine {
-            base: w.apply(&parts.base),
-            d: [w.linear(&parts.top), w.linear(&parts.bottom)],
-            magnitude: w.magnitude(&parts.base),
-        }
-    }
-
-    fn clamp(parts: &'a LinearParts, w: &'a LoadWeights, gas: &'a [f64]) -> Self {
-        let d = [w.linear(&parts.top), w.linear(&parts.bottom)];
-        Self::Clamp { parts, w, gas, d }
-    }
-
-    /// Loads at `v = 0` (a scale for the Newton tests).
-    fn base(&self) -> [f64; 4] {
-        match self {
-            Self::Affine { base, .. } => *base,
-            Self::Clamp { parts, w, .. } => w.apply(&parts.base),
-        }
-    }
-
-    /// `Σ|w_k p_k|` of the field at `v = 0`: the scale of the loads' round-off.
-    fn magnitude(&self) -> [f64; 4] {
-        match self {
-            Self::Affine { magnitude, .. } => *magnitude,
-            Self::Clamp { parts, w, .. } => w.magnitude(&parts.base),
-        }
-    }
-
-    /// Loads and their derivatives at `v`; `p`, `pe` are scratch for the clamp.
-    fn eval(&self, v: [f64; 2], p: &mut [f64], pe: &mut [f64]) -> ([f64; 4], [[f64; 4]; 2]) {
-        match self {
-            Self::Affine { base, d, .. } => {
-                let mut ld = *base;
-                for q in 0..4 {
-                    ld[q] += v[0] * d[0][q] + v[1] * d[1][q];
-                }
-                (ld, *d)
-            }
-            Self::Clamp { parts, w, gas, d } => {
-                parts.combine(v, p);
-                let mut d = *d;
-                for k in 0..p.len() {
-                    if p[k] < gas[k] {
-                        pe[k] = gas[k];
-                        // Clamped nodes do not respond to v.
-                        let wk = w.at(k);
-                        let (t, b) = (parts.top[k], parts.bottom[k]);
-                        for q in 0..4 {
-                            d[0][q] -= wk[q] * t;
-                            d[1][q] -= wk[q] * b;
-                        }
-                    } else {
-                        pe[k] = p[k];
-                    }
-                }
-                (w.apply(pe), d)
-            }
-        }
     }
 }
 
@@ -608,9 +525,11 @@ impl Stepper {
             contact.as_array(),
         );
         let v0 = [self.state.v_top, self.state.v_bottom];
-        let (v, outcome, newton, factorizations) = match self.model.cavitation {
-            Cavitation::Jfo => self.film_jfo(s, &film, &st, &w, &motion, v0)?,
-            _ => self.film_reynolds(s, &film, &st, &w, &motion, v0)?,
+        let (v, outcome, newton, factorizations) = match self.model.cavitation.scheme() {
+            Scheme::MassConserving => self.film_jfo(s, &film, &st, &w, &motion, v0)?,
+            Scheme::Superposed(model) => {
+                self.film_superposed(model, s, &film, &st, &w, &motion, v0)?
+            }
         };
         all_finite("the piston velocity", &v).map_err(|e| e.at(s.crank_angle))?;
         self.record(
@@ -645,11 +564,12 @@ impl Stepper {
             })
     }
 
-    /// `none`, `gumbel` and `reynolds`: the held-set iteration around the superposition
-    /// (one pass but for `reynolds`).
-    #[allow(clippy::type_complexity)]
-    fn film_reynolds(
+    /// The superposed models (`none`, `gumbel`, `reynolds`): the held-set iteration around
+    /// the superposition (one pass for a model without a held set).
+    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
+    fn film_superposed(
         &mut self,
+        model: Superposed,
         s: &StepInput,
         film: &FilmInput,
         st: &Stencil,
@@ -667,8 +587,7 @@ impl Stepper {
             ),
         };
         let gas = cavitation::threshold(st, film, constant);
-        let cav = self.model.cavitation;
-        if cav != Cavitation::Reynolds {
+        if !model.holds_set() {
             self.held.iter_mut().for_each(|h| *h = false);
         }
         let n = self.grid.half_nodes();
@@ -686,25 +605,21 @@ impl Stepper {
             )?;
             factorizations += 1;
             all_finite("the film pressure", &parts.base).map_err(|e| e.at(s.crank_angle))?;
-            let resp = if cav == Cavitation::Gumbel {
-                Response::clamp(&parts, w, &gas)
-            } else {
-                Response::linear(&parts, w)
-            };
+            let resp = model.response(&parts, w, &gas);
             let (v_new, its) = self.solve_velocities(s, motion, &resp, v, newton, &mut scratch)?;
             v = v_new;
             newton += its;
             parts.combine(v, &mut p);
-            let done = cav != Cavitation::Reynolds || {
+            let done = !model.holds_set() || {
                 let f = st.source(v[0], v[1]);
                 let ends = (film.p_top, film.p_bottom);
-                !cavitation::update_held(st, &p, &f, &gas, ends, &mut self.held)
+                !model.update_set(st, &p, &f, &gas, ends, &mut self.held)
             };
             if done {
                 if self.tangent.is_some() {
                     let (_, d) = resp.eval(v, &mut scratch.0, &mut scratch.1);
                     let jac = motion.jacobian(d);
-                    let fe = self.film_position_derivative(st, film, w, &p, &gas)?;
+                    let fe = self.film_position_derivative(model, st, film, w, &p, &gas)?;
                     self.advance_tangent(motion, &jac, fe, s.dt);
                 }
                 break;
@@ -719,21 +634,10 @@ impl Stepper {
             }
         }
         let (mut p_load, mut flags) = (vec![0.0; n], vec![false; n]);
-        match cav {
-            Cavitation::Gumbel => cavitation::clamp(&p, &gas, &mut p_load, &mut flags),
-            Cavitation::Reynolds => {
-                let mut below = vec![false; n];
-                cavitation::clamp(&p, &gas, &mut p_load, &mut below);
-                flags.copy_from_slice(&self.held);
-            }
-            _ => p_load.copy_from_slice(&p),
-        }
+        model.load_field(&p, &gas, &self.held, &mut p_load, &mut flags);
         let mut solved = film.clone();
         (solved.de_top, solved.de_bottom) = (v[0], v[1]);
-        let p_flow = match (cav, self.model.gumbel_flows) {
-            (Cavitation::Gumbel, GumbelFlows::Clamped) => &p_load,
-            _ => &p,
-        };
+        let p_flow = model.flow_field(&p, &p_load, self.model.gumbel_flows);
         let flows = loads::end_flows(&solved, st, p_flow);
         let outcome = Outcome {
             loads: w.apply(&p_load),
@@ -751,6 +655,7 @@ impl Stepper {
     /// set of held nodes.
     fn film_position_derivative(
         &mut self,
+        model: Superposed,
         st: &Stencil,
         film: &FilmInput,
         w: &LoadWeights,
@@ -766,24 +671,12 @@ impl Stepper {
             .map(|r| solve::rhs(st, r, 0.0, 0.0, held.map(|h| (h, zeros.as_slice()))))
             .collect();
         self.factor.solve_many(&mut cols)?;
-        let gumbel = self.model.cavitation == Cavitation::Gumbel;
-        let mut p_load = p.to_vec();
-        if gumbel || self.model.cavitation == Cavitation::Reynolds {
-            for (x, g) in p_load.iter_mut().zip(gas) {
-                *x = x.max(*g);
-            }
-        }
+        let (mut p_load, mut flags) = (vec![0.0; n], vec![false; n]);
+        model.load_field(p, gas, &self.held, &mut p_load, &mut flags);
         let mut out = [[0.0; 4]; 2];
         for (wi, col) in cols.iter().enumerate() {
             let mut dp = solve::scatter(self.grid, col, 0.0, 0.0);
-            if gumbel {
-                // Clamped nodes sit at the gas line, which does not move with the piston.
-                for k in 0..n {
-                    if p[k] < gas[k] {
-                        dp[k] = 0.0;
-                    }
-                }
-            }
+            model.mask_sensitivity(p, gas, &mut dp);
             let a = w.linear(&dp);
             let b = LoadWeights::position_derivative(st, film, &p_load, wi);
             let c = self

@@ -3,7 +3,7 @@
 
 use super::{rhs, scatter, Factor, Interrupt};
 use crate::assemble::Stencil;
-use crate::cavitation::update_held;
+use crate::cavitation::swift_stieber::update_held;
 use crate::error::{Error, Result};
 
 /// Outcome of the complementarity solve.

@@ -1,0 +1,463 @@
+//! The semismooth Newton of the mass-conserving film: the complementarity functions, the
+//! active-set steps and the Fischer–Burmeister fallback, coupled to the equations of motion.
+
+use super::problem::{Pair, Problem};
+use crate::error::{Error, Result};
+use crate::loads::LoadWeights;
+use crate::solve::BandLu;
+
+/// The equations of motion a step couples to the film (the stepper's), linear in the new
+/// velocities and the loads.
+pub trait Coupling {
+    /// Residual of the two equations at velocities `v` (m/s) for film loads
+    /// `[F_h, M_h, F_f, M_f]` (N, N·m).
+    fn residual(&self, v: [f64; 2], loads: [f64; 4]) -> [f64; 2];
+    /// `∂residual/∂v` with the loads held.
+    fn d_velocity(&self) -> [[f64; 2]; 2];
+    /// `∂residual/∂loads`.
+    fn d_loads(&self) -> [[f64; 4]; 2];
+    /// Scale of each residual for the convergence test.
+    fn scale(&self) -> [f64; 2];
+}
+
+/// The complementarity function of a Newton iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ncp {
+    /// `min(P̂, r̂)`: each step solves the balance exactly for one split into full and
+    /// cavitated nodes (the primal–dual active-set method); fast, can cycle.
+    Min,
+    /// Fischer–Burmeister `P̂ + r̂ − √(P̂² + r̂²)` with a line search (Woloszynski et al.,
+    /// Tribol. Lett. 58, 2015): robust where the active-set steps cycle.
+    FischerBurmeister,
+}
+
+/// Outcome of a mass-conserving solve.
+#[derive(Debug, Clone)]
+pub struct Solved {
+    /// Factorisations used.
+    pub iterations: usize,
+    /// Largest complementarity violation left (`max(−P̂, −r̂)`, scaled): 0 when exact.
+    pub violation: f64,
+    /// Whether the Fischer–Burmeister iteration was needed.
+    pub fallback: bool,
+}
+
+impl Problem<'_> {
+    /// Complementarity function values and derivatives `(φ, D_P̂, D_r̂)` at node `k`.
+    #[inline]
+    fn ncp(&self, ncp: Ncp, pair: &Pair, k: usize) -> (f64, f64, f64) {
+        let (a, b) = (pair.p[k] / self.p_ref, pair.r[k] / self.r_ref);
+        match ncp {
+            Ncp::Min => {
+                if a <= b {
+                    (a, 1.0, 0.0)
+                } else {
+                    (b, 0.0, 1.0)
+                }
+            }
+            Ncp::FischerBurmeister => {
+                let s = a.hypot(b);
+                if s == 0.0 {
+                    let d = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
+                    (0.0, d, d)
+                } else {
+                    (a + b - s, 1.0 - a / s, 1.0 - b / s)
+                }
+            }
+        }
+    }
+
+    /// Active-set steps before the Fischer–Burmeister fallback.
+    pub const MIN_STEPS: usize = 12;
+    /// Complementarity violation (scaled: of the pressure scale, of the clearance) accepted
+    /// after an active-set step rather than another factorisation.
+    pub const ACCEPT: f64 = 1e-6;
+    /// Complementarity violation accepted when the Fischer–Burmeister merit stalls at
+    /// round-off (scaled: of the pressure scale, of the clearance); the balance still holds
+    /// exactly, so no oil is lost.
+    pub const STALL_TOLERANCE: f64 = 1e-6;
+    /// Returns to active-set steps after a stalled Fischer–Burmeister iteration.
+    pub const RESTARTS: usize = 4;
+
+    /// Largest violation of `P >= 0`, `r >= 0` (scaled).
+    pub fn violation(&self, pair: &Pair) -> f64 {
+        let g = self.grid();
+        let mut worst: f64 = 0.0;
+        for k in 0..g.half_nodes() {
+            if self.is_interior(k % g.n_z) {
+                worst = worst
+                    .max(-pair.p[k] / self.p_ref)
+                    .max(-pair.r[k] / self.r_ref);
+            }
+        }
+        worst
+    }
+
+    /// Solves the problem: semismooth Newton on the balance, the complementarity of every
+    /// node and, with `coupling`, the equations of motion in the velocities `v` (held
+    /// otherwise). Active-set steps (`Ncp::Min`) first; if they cycle, Fischer–Burmeister
+    /// with a line search, then one active-set step that makes the balance exact again.
+    /// When that step still leaves a violation above `STALL_TOLERANCE` (on fine grids the
+    /// Fischer–Burmeister iteration can crawl at the degenerate nodes of a cavity's edges),
+    /// the active-set steps resume from it, at most `RESTARTS` times. A non-finite iterate
+    /// is `Error::NonFiniteIterate` at once; a failure reports the iterations it took and
+    /// the residual it left.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve(
+        &self,
+        lu: &mut BandLu,
+        w: &LoadWeights,
+        pair: &mut Pair,
+        v: &mut [f64; 2],
+        coupling: Option<&dyn Coupling>,
+        max_iter: usize,
+        interrupted: &crate::solve::Interrupt<'_>,
+    ) -> Result<Solved> {
+        let g = self.grid();
+        let mut seen = Seen::default();
+        let mut ncp = Ncp::Min;
+        let mut fallback = false;
+        let (mut crawl, mut last_fb) = (0_usize, f64::INFINITY);
+        // Active-set steps since the last switch to them, restarts after a stalled
+        // Fischer–Burmeister iteration, and the residual left when giving up.
+        let (mut min_steps, mut restarts, mut left) = (0_usize, 0_usize, f64::NAN);
+        let mut iterations = max_iter;
+        for it in 1..=max_iter {
+            if interrupted() {
+                return Err(Error::Interrupted);
+            }
+            let merit = self.merit(w, pair, *v, coupling, ncp);
+            // A non-finite iterate is a defect of the iteration (a singular or overflowing
+            // step), never a state to iterate on: say where, not "did not converge".
+            if !merit.value.is_finite() {
+                return Err(Error::NonFiniteIterate {
+                    method: "the mass-conserving cavitation split",
+                    what: if pair.p.iter().chain(&pair.r).all(|x| x.is_finite()) {
+                        "the residual of the balance or the equations of motion"
+                    } else {
+                        "the pressure or void of a Newton step"
+                    },
+                    iteration: it,
+                    crank_angle: None,
+                });
+            }
+            left = merit.balance.max(merit.complementarity);
+
+            // After an active-set step the balance holds to round-off; a kept unknown that
+            // came out barely negative (a cavity edge reaching a node within the step) is
+            // accepted up to ACCEPT rather than paid for with another factorisation.
+            let edge = ncp == Ncp::Min && min_steps > 0 && merit.balance <= 1e-11;
+            if ncp == Ncp::Min
+                && (merit.converged || (edge && merit.complementarity <= Self::ACCEPT))
+            {
+                return Ok(Solved {
+                    iterations: it - 1,
+                    violation: self.violation(pair).max(0.0),
+                    fallback,
+                });
+            }
+            if ncp == Ncp::FischerBurmeister && merit.converged {
+                // Back to an exact split: one active-set step from the Fischer–Burmeister
+                // solution (the balance then holds to round-off).
+                let step = self.newton_step(lu, w, pair, *v, coupling, Ncp::Min)?;
+                step.apply(pair, v, 1.0);
+                return Ok(Solved {
+                    iterations: it,
+                    violation: self.violation(pair).max(0.0),
+                    fallback,
+                });
+            }
+            let step = self.newton_step(lu, w, pair, *v, coupling, ncp)?;
+            match ncp {
+                Ncp::Min => {
+                    step.apply(pair, v, 1.0);
+                    min_steps += 1;
+                    let split: Vec<bool> = (0..g.half_nodes())
+                        .map(|k| pair.p[k] / self.p_ref <= pair.r[k] / self.r_ref)
+                        .collect();
+                    // A cycle, or a front that moves a cell per step: Fischer–Burmeister.
+                    if seen.repeats(&split) || min_steps >= Self::MIN_STEPS {
+                        ncp = Ncp::FischerBurmeister;
+                        fallback = true;
+                        (crawl, last_fb) = (0, f64::INFINITY);
+                    }
+                }
+                Ncp::FischerBurmeister => {
+                    // Armijo backtracking on the merit; when no step decreases it, or three
+                    // steps in a row take off less than a tenth each (a crawl at the
+                    // round-off of the balance), finish with the exact split step.
+                    let mut lambda = 1.0;
+                    let mut stalled = false;
+                    crawl = if merit.value > 0.9 * last_fb {
+                        crawl + 1
+                    } else {
+                        0
+                    };
+                    last_fb = merit.value;
+                    if crawl >= 3 {
+                        stalled = true;
+                    }
+                    while !stalled {
+                        let (mut tp, mut tv) = (pair.clone(), *v);
+                        step.apply(&mut tp, &mut tv, lambda);
+                        let m = self.merit(w, &tp, tv, coupling, ncp).value;
+                        if m <= (1.0 - 1e-4 * lambda) * merit.value {
+                            (*pair, *v) = (tp, tv);
+                            break;
+                        }
+                        if lambda < 1e-6 {
+                            stalled = true;
+                            break;
+                        }
+                        lambda *= 0.5;
+                    }
+                    if stalled {
+                        let polish = self.newton_step(lu, w, pair, *v, coupling, Ncp::Min)?;
+                        polish.apply(pair, v, 1.0);
+                        let violation = self.violation(pair).max(0.0);
+                        if violation <= Self::STALL_TOLERANCE {
+                            return Ok(Solved {
+                                iterations: it + 1,
+                                violation,
+                                fallback,
+                            });
+                        }
+                        if restarts >= Self::RESTARTS {
+                            (left, iterations) = (violation, it + 1);
+                            break;
+                        }
+                        // The stall left a split close to the solution but a few nodes off
+                        // (on fine grids the degenerate nodes at a cavity's edges slow the
+                        // Fischer–Burmeister iteration to a crawl): active-set steps again
+                        // from the polished state.
+                        restarts += 1;
+                        ncp = Ncp::Min;
+                        seen = Seen::default();
+                        min_steps = 1;
+                    }
+                }
+            }
+        }
+        Err(Error::Convergence {
+            method: "the mass-conserving cavitation split",
+            iterations,
+            residual: left,
+            crank_angle: None,
+        })
+    }
+
+    /// Merit of the system at a state: squared scaled residuals, and whether it is solved.
+    fn merit(
+        &self,
+        w: &LoadWeights,
+        pair: &Pair,
+        v: [f64; 2],
+        coupling: Option<&dyn Coupling>,
+        ncp: Ncp,
+    ) -> Merit {
+        let g = self.grid();
+        let res = self.residual(pair, v);
+        let (mut value, mut balance, mut complementarity) = (0.0, 0.0_f64, 0.0_f64);
+        for i in 0..g.n_half() {
+            for j in 1..g.n_z - 1 {
+                let x = res[g.unknown(i, j)] / self.row_scale(i, j);
+                value += x * x;
+                balance = balance.max(x.abs());
+                let (phi, _, _) = self.ncp(ncp, pair, g.node(i, j));
+                value += phi * phi;
+                complementarity = complementarity.max(phi.abs());
+            }
+        }
+        if let Some(c) = coupling {
+            let ld = self.loads(w, pair);
+            let e = c.residual(v, ld);
+            let s = c.scale();
+            // The film's own loads and a floor at the round-off of the load integrals: the
+            // lateral loads are small differences of the absolute pressure's force on the
+            // band (at the dead centres the rod's force vanishes and the film's loads are
+            // a few 1e-4 N against ~1e2 N of uniform pressure, whose cancellation leaves
+            // ~1e-14 N); 1e-4 of that force puts the 1e-11 test at ten round-offs.
+            let p_abs = pair
+                .p
+                .iter()
+                .fold(self.input.p_top.max(self.input.p_bottom), |a, &x| {
+                    a.max((self.p_cav + x).abs())
+                });
+            let ring = 2.0 * std::f64::consts::PI * self.input.radius * self.input.band_end;
+            let floor = (1e-4 * p_abs * ring).max(1e-9 * self.p_ref * ring);
+            let l = self.input.piston_length;
+            let scale = [
+                s[0].max(ld[0].abs()).max(floor),
+                s[1].max(ld[1].abs()).max(ld[3].abs()).max(floor * l),
+            ];
+            for q in 0..2 {
+                let x = e[q] / scale[q];
+                value += x * x;
+                balance = balance.max(x.abs());
+            }
+        }
+        Merit {
+            value,
+            balance,
+            complementarity,
+            converged: balance.max(complementarity) <= 1e-11,
+        }
+    }
+
+    /// The Newton step of `ncp` at a state: per node the unknown with the larger derivative
+    /// of the complementarity function is eliminated, the other kept; the balance of the
+    /// kept unknowns is a band system (5-point pattern), the velocities a 2×2 Schur step.
+    fn newton_step(
+        &self,
+        lu: &mut BandLu,
+        w: &LoadWeights,
+        pair: &Pair,
+        v: [f64; 2],
+        coupling: Option<&dyn Coupling>,
+        ncp: Ncp,
+    ) -> Result<Step> {
+        let g = self.grid();
+        let n = g.n_unknowns();
+        let res = self.residual(pair, v);
+        let mut rhs: Vec<f64> = res.iter().map(|x| -x).collect();
+        // Per node: eliminate (0: P̂, 1: r̂), the ratio D_keep/D_elim, and −φ/D_elim.
+        let mut plan = vec![(0u8, 0.0, 0.0); g.half_nodes()];
+        let mut e_y = vec![[0.0; 2]; n];
+        let mut e_rhs = [0.0; 2];
+        let lmap = coupling.map(|c| c.d_loads());
+        lu.clear();
+        for i in 0..g.n_half() {
+            for j in 1..g.n_z - 1 {
+                let k = g.node(i, j);
+                let u = g.unknown(i, j);
+                let (phi, dp, dr) = self.ncp(ncp, pair, k);
+                let (elim, d_elim, d_keep) = if dp >= dr { (0, dp, dr) } else { (1, dr, dp) };
+                let ratio = d_keep / d_elim;
+                let shift = -phi / d_elim;
+                plan[k] = (elim, ratio, shift);
+                // Column of the kept unknown minus ratio × that of the eliminated one; the
+                // eliminated unknown's shift moves to the right-hand side.
+                self.col(1 - elim, i, j, &mut |row, x| lu.add(row, u, x));
+                self.col(elim, i, j, &mut |row, x| {
+                    lu.add(row, u, -ratio * x);
+                    rhs[row] -= shift * x;
+                });
+                if let Some(l) = lmap {
+                    let (dlp, dlr) = self.d_loads(w, i, j);
+                    let (dk, de) = if elim == 0 { (dlr, dlp) } else { (dlp, dlr) };
+                    for q in 0..2 {
+                        let (mut a, mut b) = (0.0, 0.0);
+                        for t in 0..4 {
+                            a += l[q][t] * (dk[t] - ratio * de[t]);
+                            b += l[q][t] * de[t];
+                        }
+                        e_y[u][q] = a;
+                        e_rhs[q] -= b * shift;
+                    }
+                }
+            }
+        }
+        lu.factorize()?;
+        let (dy, dv) = match coupling {
+            None => {
+                lu.solve_in_place(&mut rhs)?;
+                (rhs, [0.0, 0.0])
+            }
+            Some(c) => {
+                let [gt, gb] = self.d_velocity();
+                let mut cols = vec![rhs, gt, gb];
+                lu.solve_many(&mut cols)?;
+                let e = c.residual(v, self.loads(w, pair));
+                let dvel = c.d_velocity();
+                // (E_v − E_y S⁻¹ G_v) Δv = −E − Σ E_elim shift − E_y S⁻¹ (right-hand side).
+                let mut a = dvel;
+                let mut b = [-e[0] + e_rhs[0], -e[1] + e_rhs[1]];
+                for u in 0..n {
+                    for q in 0..2 {
+                        a[q][0] -= e_y[u][q] * cols[1][u];
+                        a[q][1] -= e_y[u][q] * cols[2][u];
+                        b[q] -= e_y[u][q] * cols[0][u];
+                    }
+                }
+                let m = nalgebra::Matrix2::new(a[0][0], a[0][1], a[1][0], a[1][1]);
+                let Some(x) = m.lu().solve(&nalgebra::Vector2::new(b[0], b[1])) else {
+                    return Err(Error::LinearAlgebra(
+                        "the coupled film–motion step is singular".into(),
+                    ));
+                };
+                let dv = [x[0], x[1]];
+                let mut cols = cols.into_iter();
+                let (mut dy, t, bo) = match (cols.next(), cols.next(), cols.next()) {
+                    (Some(a), Some(b), Some(c)) => (a, b, c),
+                    _ => return Err(Error::Internal("missing solve".into())),
+                };
+                for u in 0..n {
+                    dy[u] -= t[u] * dv[0] + bo[u] * dv[1];
+                }
+                (dy, dv)
+            }
+        };
+        // Back to (ΔP, Δr), unscaled.
+        let mut dp = vec![0.0; g.half_nodes()];
+        let mut dr = vec![0.0; g.half_nodes()];
+        for i in 0..g.n_half() {
+            for j in 1..g.n_z - 1 {
+                let k = g.node(i, j);
+                let (elim, ratio, shift) = plan[k];
+                let y = dy[g.unknown(i, j)];
+                let x = shift - ratio * y;
+                let (ph, rh) = if elim == 0 { (x, y) } else { (y, x) };
+                dp[k] = ph * self.p_ref;
+                dr[k] = rh * self.r_ref;
+            }
+        }
+        Ok(Step { dp, dr, dv })
+    }
+}
+
+struct Merit {
+    value: f64,
+    /// Largest scaled residual of the balance and the equations of motion.
+    balance: f64,
+    /// Largest |φ|.
+    complementarity: f64,
+    converged: bool,
+}
+
+/// A Newton correction.
+struct Step {
+    dp: Vec<f64>,
+    dr: Vec<f64>,
+    dv: [f64; 2],
+}
+
+impl Step {
+    fn apply(&self, pair: &mut Pair, v: &mut [f64; 2], lambda: f64) {
+        for k in 0..pair.p.len() {
+            pair.p[k] += lambda * self.dp[k];
+            pair.r[k] += lambda * self.dr[k];
+        }
+        v[0] += lambda * self.dv[0];
+        v[1] += lambda * self.dv[1];
+    }
+}
+
+/// The splits an iteration has visited (to notice a cycle).
+#[derive(Debug, Default)]
+pub struct Seen(Vec<u64>);
+
+impl Seen {
+    /// Records `cav`; `true` if it was seen before.
+    pub fn repeats(&mut self, cav: &[bool]) -> bool {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        cav.hash(&mut h);
+        let key = h.finish();
+        if self.0.contains(&key) {
+            true
+        } else {
+            self.0.push(key);
+            false
+        }
+    }
+}
