@@ -981,6 +981,115 @@ class Numerics(_Section):
         )
 
 
+EXPANSION = {"steel": 12.0e-6, "cast_iron": 10.5e-6, "aluminium": 23.1e-6}
+"""Linear thermal expansion coefficients (1/K) of ``thermal.piston_material`` and
+``thermal.bore_material``: typical room-temperature values (aluminium: the pure metal's,
+23.1e-6; carbon steel 12e-6, grey cast iron 10.5e-6, each within about ±1e-6 across
+grades). Give ``thermal.piston_expansion``/``bore_expansion`` for a particular alloy."""
+_MATERIAL = one_of(*EXPANSION)
+
+
+@dataclass(frozen=True)
+class Thermal(_Section):
+    """The running clearance from the parts' temperatures.
+
+    Unset temperatures (the default): the clearance is ``piston.clearance`` as given. With
+    ``piston_temperature`` and ``bore_temperature`` the radial clearance at running
+    temperature is, ``R`` the piston radius and ``R + C`` the bore's, both at the assembly
+    temperature ``T₀``:
+    ``C_hot = C + (R + C) α_b (T_b − T₀) − R α_p (T_p − T₀)`` (:attr:`Case.hot_clearance`).
+    The change is uniform along the piston, so the film sees it as a uniform deviation
+    added to the skirt's profile (:meth:`Case.profile`); ``piston.clearance`` stays the
+    assembly clearance (the eccentricity ratios e/C are to it), and the radius in the
+    film's geometry stays ``R`` (its change, α ΔT ≈ 1e-3 relative, is left out: the
+    clearance's, R/C ≈ 3000 times larger, is not)."""
+
+    _name = "thermal"
+    piston_material: str | None = spec(
+        None,
+        "-",
+        "piston material: 'steel', 'cast_iron' or 'aluminium' (or piston_expansion)",
+        optional(_MATERIAL),
+    )
+    bore_material: str | None = spec(
+        None,
+        "-",
+        "bore (cylinder block) material: 'steel', 'cast_iron' or 'aluminium' (or bore_expansion)",
+        optional(_MATERIAL),
+    )
+    piston_expansion: float | None = spec(
+        None,
+        "1/K",
+        "piston's linear thermal expansion coefficient (instead of piston_material)",
+        optional(within(0.0, 1e-4)),
+        number=True,
+    )
+    bore_expansion: float | None = spec(
+        None,
+        "1/K",
+        "bore's linear thermal expansion coefficient (instead of bore_material)",
+        optional(within(0.0, 1e-4)),
+        number=True,
+    )
+    assembly_temperature: float = spec(
+        20.0, "°C", "temperature at which piston.clearance is measured", within(-50.0, 100.0)
+    )
+    piston_temperature: float | None = spec(
+        None, "°C", "piston's running temperature", optional(within(-50.0, 300.0)), number=True
+    )
+    bore_temperature: float | None = spec(
+        None, "°C", "bore's running temperature", optional(within(-50.0, 300.0)), number=True
+    )
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        on = self.piston_temperature is not None or self.bore_temperature is not None
+        for part, other in (("piston", "bore"), ("bore", "piston")):
+            if on and getattr(self, f"{part}_temperature") is None:
+                raise CaseError(
+                    f"thermal.{part}_temperature",
+                    None,
+                    f"is needed with thermal.{other}_temperature (the clearance follows "
+                    "from both parts' temperatures)",
+                )
+        for part in ("piston", "bore"):
+            material, expansion = f"{part}_material", f"{part}_expansion"
+            given = [n for n in (material, expansion) if getattr(self, n) is not None]
+            if not on:
+                if given:
+                    raise CaseError(
+                        f"thermal.{given[0]}",
+                        getattr(self, given[0]),
+                        "is used only with thermal.piston_temperature and "
+                        "thermal.bore_temperature: set them or leave it unset",
+                    )
+                continue
+            if len(given) == 2:
+                raise CaseError(
+                    f"thermal.{expansion}",
+                    getattr(self, expansion),
+                    f"thermal.{material} and thermal.{expansion} are alternatives: give one",
+                )
+            if not given:
+                raise CaseError(
+                    f"thermal.{material}",
+                    None,
+                    f"is needed with the temperatures (or give thermal.{expansion})",
+                )
+
+    @property
+    def on(self) -> bool:
+        """The running temperatures are given."""
+        return self.piston_temperature is not None
+
+    def expansion(self, part: str) -> float:
+        """The linear expansion coefficient (1/K) of ``"piston"`` or ``"bore"``."""
+        given = getattr(self, f"{part}_expansion")
+        if given is not None:
+            return float(given)
+        return EXPANSION[getattr(self, f"{part}_material")]
+
+
 SECTIONS: dict[str, type[Any]] = {
     "piston": Piston,
     "skirt": Skirt,
@@ -989,6 +1098,7 @@ SECTIONS: dict[str, type[Any]] = {
     "oil": Oil,
     "contact": Contact,
     "operating": Operating,
+    "thermal": Thermal,
     "numerics": Numerics,
 }
 
@@ -1005,6 +1115,7 @@ class Case:
     contact: Contact = field(default_factory=Contact)
     operating: Operating = field(default_factory=Operating)
     numerics: Numerics = field(default_factory=Numerics)
+    thermal: Thermal = field(default_factory=Thermal)
 
     _dilution: ClassVar[Any]
     """The sump oil's dilution, resolved once when the case is built (not a field)."""
@@ -1286,22 +1397,63 @@ class Case:
                 sk.barrel_crest,
                 f"must lie on the piston, in [0, {p.length}]",
             )
+        t = self.thermal
+        if t.on and self.hot_clearance <= 0.0:
+            raise CaseError(
+                "thermal.piston_temperature",
+                t.piston_temperature,
+                f"gives a running clearance of {self.hot_clearance:.4g} m (piston.clearance "
+                f"{p.clearance:g} m at {t.assembly_temperature:g} °C): the piston seizes in "
+                "the bore; it must be > 0",
+            )
         table = self.profile()
         lowest = 0.0 if table is None else min(d for _, d in table)
         if p.clearance + lowest - abs(sk.ovality) <= 0.0:
+            value: Any
+            if t.on:
+                name, value = "thermal.piston_temperature", t.piston_temperature
+            elif sk.ovality:
+                name, value = "skirt.ovality", sk.ovality
+            else:
+                name, value = "skirt", table
             raise CaseError(
-                "skirt.ovality" if sk.ovality else "skirt",
-                sk.ovality if sk.ovality else table,
+                name,
+                value,
                 "the centred piston must have a gap: piston.clearance + min δ − |δ₂| "
                 f"= {p.clearance + lowest - abs(sk.ovality):.4g} m must be > 0",
             )
 
     def profile(self) -> list[tuple[float, float]] | None:
         """The skirt's axial profile as the kernel's piecewise-linear ``(z, δ)`` table (m),
-        from the crown to the skirt bottom; ``None`` for the straight skirt (δ ≡ 0).
+        from the crown to the skirt bottom; ``None`` for the straight skirt (δ ≡ 0). With
+        ``thermal`` temperatures the running clearance's change, ``hot_clearance − C``, is
+        added to every ``δ`` (a uniform deviation is a clearance change: ``h = C + δ − e
+        cos θ``).
 
         A barrel is tabulated with :data:`BARREL_SEGMENTS` chords and its crest as a node;
         a taper is linear, so exact on any nodes; a measured table is passed as it is."""
+        table = self._skirt_profile()
+        shift = self.hot_clearance - self.piston.clearance
+        if shift == 0.0:
+            return table
+        if table is None:
+            return [(0.0, shift), (float(self.piston.length), shift)]
+        return [(z, d + shift) for z, d in table]
+
+    @property
+    def hot_clearance(self) -> float:
+        """The radial clearance at the running temperatures (m): ``piston.clearance``, or
+        with ``thermal`` temperatures ``C + (R + C) α_b (T_b − T₀) − R α_p (T_p − T₀)``."""
+        t, p = self.thermal, self.piston
+        if not t.on:
+            return p.clearance
+        assert t.piston_temperature is not None and t.bore_temperature is not None
+        bore = (p.radius + p.clearance) * t.expansion("bore")
+        bore *= t.bore_temperature - t.assembly_temperature
+        piston = p.radius * t.expansion("piston") * (t.piston_temperature - t.assembly_temperature)
+        return p.clearance + bore - piston
+
+    def _skirt_profile(self) -> list[tuple[float, float]] | None:
         sk, length = self.skirt, self.piston.length
         if sk.profile_table is not None:
             if all(d == 0.0 for _, d in sk.profile_table):

@@ -192,6 +192,9 @@ class Summary:
     dissolved_fraction: float
     """Refrigerant mass fraction of the sump oil and the film (kg/kg, ``oil.dilution``; nan
     without)."""
+    running_clearance: float
+    """The radial clearance at the running temperatures (m, :attr:`Case.hot_clearance`):
+    ``piston.clearance`` without ``thermal`` temperatures."""
     cycles: int
     """Cycles simulated to settle (Jacobian probes included)."""
     multistable: bool | None = None
@@ -585,6 +588,7 @@ class Result:
             dissolved_fraction=math.nan
             if self.case.dilution is None
             else float(self.case.dilution.mass_fraction),
+            running_clearance=self.case.hot_clearance,
             cycles=self.cycles,
             multistable=None if self.other_states is None else len(self.other_states) > 0,
             plausibility=plausibility(

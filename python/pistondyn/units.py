@@ -115,6 +115,8 @@ SUMMARY: tuple[Quantity, ...] = (
              "film_viscosity_mPa_s", digits=4),
     Quantity("dissolved_fraction", "refrigerant dissolved in the oil", "kg/kg", "wt%", 100.0,
              "dissolved_fraction", "dissolved_fraction_pct", digits=3, optional=True),
+    Quantity("running_clearance", "running (hot) clearance", "m", "µm", 1e6,
+             "running_clearance_m", "running_clearance_um"),
 )  # fmt: skip
 """The summary figures in display order (:class:`pistondyn.Summary` has each ``name``)."""
 
