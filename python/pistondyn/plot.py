@@ -356,7 +356,8 @@ def stability_map_figure(frame: Any, fields: Sequence[str], title: str = "") -> 
     one cell per point of the grid (equal cells, ticks at the fields' values in
     engineering units), a settled point's cell coloured by the dominant cycle-map
     multiplier ``|μ|max`` (< 1: stable; the nearer 1, the slower a disturbance decays) and
-    labelled with it; a drifting point's cell hatched red with its drift rate (µm per
+    labelled with it (a black triangle where that orbit is in asperity contact: settled on
+    the wall, not off it); a drifting point's cell hatched red with its drift rate (µm per
     cycle), a point not settled within ``numerics.max_cycles`` or failed grey with its
     marker; a grid-dependent verdict ringed. Contours of friction power (W, dashed) and
     minimum film (µm, solid) run over the settled cells, drawn in the cells' index
@@ -437,6 +438,23 @@ def stability_map_figure(frame: Any, fields: Sequence[str], title: str = "") -> 
                         color=colour,
                         zorder=4,
                     )
+    if "contact" in frame:
+        touching = frame[
+            (frame["settled"] == True)  # noqa: E712 - a column read back from CSV
+            & frame["contact"].fillna("").astype(str).str.len().gt(0)
+            & (frame["contact"].fillna("").astype(str) != "none")
+        ]
+        if len(touching):
+            at = [cell(row) for _, row in touching.iterrows()]
+            ax.scatter(
+                [a for a, _ in at],
+                [b for _, b in at],
+                marker="^",
+                s=60,
+                color="k",
+                zorder=3,
+                label="settled in asperity contact (on the wall)",
+            )
     doubtful = frame[frame["status"] == "grid_dependent"]
     if len(doubtful):
         at = [cell(row) for _, row in doubtful.iterrows()]
