@@ -20,6 +20,7 @@ from pistondyn.messages import describe_drift, settled_message
 from pistondyn.result import Result
 from pistondyn.sequencing import (
     RUNG_MAX_CYCLES,
+    WARM_TOL_FRACTION,
     CoarseOrbit,
     Level,
     Sequencing,
@@ -152,7 +153,7 @@ def settle_case(
             calls,
             start,
             scale=case.piston.clearance,
-            tol=n.periodic_tol,
+            tol=n.periodic_tol * (WARM_TOL_FRACTION if warm else 1.0),
             max_cycles=budget,
             method=n.settle,
             progress=report,

@@ -60,6 +60,7 @@ __all__ = [
     "COARSE",
     "MIN_MAX_CYCLES",
     "SAME_STATE",
+    "WARM_TOL_FRACTION",
     "Level",
     "Sequencing",
     "accepts",
@@ -111,6 +112,15 @@ SEPARATRIX_MARGIN = 0.02
 of the clearance may be on the other side of it on the requested grid: not used. On the
 baseline the manifold moved by 0.004 C between 24×8/90 and 48×16/360 (measured along a
 line of starts, docs/performance.md); this is five times that."""
+
+WARM_TOL_FRACTION = 0.25
+"""The requested grid's settling from the coarse state stops at this fraction of
+``numerics.periodic_tol``. Newton's last step usually lands far below the tolerance anyway
+(1e-7–1e-5 C on the baseline, so no cycle more there), and so do most unsequenced stops:
+two settlings that each stop anywhere below the tolerance differ by up to twice it (the
+−5 mm pin offset at 48×16 stopped at 9.5e-5 C sequenced, 2.8e-7 C unsequenced, and the
+power's third decimal differed); a stop between a quarter of it and it costs one cycle
+more."""
 
 SAME_STATE = 0.1
 """How near (a fraction of the clearance, largest position difference) a rung's settled
