@@ -3,7 +3,10 @@ cost against grid.
 
 Usage: ``python benchmarks/bench_simulate.py`` (after ``make build``). Single-core figures
 run with ``RAYON_NUM_THREADS=1`` in a child process; the sweep on all cores uses one process
-per core.
+per core. ``python benchmarks/bench_simulate.py sequencing [runs]``: the settled baseline
+with and without grid sequencing (``settle_case(sequencing="auto" | "off")``) at 48×16,
+72×24 and 144×48, the best of ``runs`` (default 3) each, with the figures' differences,
+the load average and a pure-Python calibration loop (the machine is shared).
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import time
 import numpy as np
 
 from pistondyn import Case, simulate
+from pistondyn.outcome import settle_case
 from pistondyn.paper import table2
 from pistondyn.simulate import CaseMap
 
@@ -57,6 +61,47 @@ def per_cycle(nt: int, nz: int, jacobian: bool = False) -> float:
 
 
 GRIDS = [(24, 8), (36, 12), (48, 16), (72, 24), (96, 32), (144, 48)]
+SEQUENCED_GRIDS = [(48, 16), (72, 24), (144, 48)]
+
+
+def calibration() -> float:
+    """Seconds for a pure-Python loop of 10 million additions (the machine's speed now)."""
+    t0 = time.perf_counter()
+    total = 0
+    for i in range(10_000_000):
+        total += i
+    return time.perf_counter() - t0
+
+
+def sequencing(runs: int) -> dict[str, object]:
+    """The settled baseline with and without sequencing on each grid: the best of ``runs``
+    wall times, the requested grid's cycles and the figures' relative differences."""
+    out: dict[str, object] = {}
+    settle_case(Case().replace({"numerics.n_theta": 8, "numerics.n_z": 4}))  # warm the import
+    for nt, nz in SEQUENCED_GRIDS:
+        case = Case().replace({"numerics.n_theta": nt, "numerics.n_z": nz})
+        row: dict[str, object] = {}
+        results = {}
+        for mode in ("auto", "off"):
+            best = float("inf")
+            for _ in range(runs):
+                t0 = time.perf_counter()
+                r = settle_case(case, sequencing=mode)
+                best = min(best, time.perf_counter() - t0)
+            results[mode] = r
+            row[mode] = {"wall": best, "cycles": r.cycles, "converged": r.converged}
+        a, b = results["auto"], results["off"]
+        assert a.start_state is not None and b.start_state is not None
+        c = case.piston.clearance
+        row["start_gap_over_c"] = (
+            max(abs(x - y) for x, y in zip(a.start_state[:2], b.start_state[:2], strict=True)) / c
+        )
+        row["relative"] = {
+            name: getattr(a.summary, name) / getattr(b.summary, name) - 1.0
+            for name in ("friction_power", "oil_leakage", "min_film")
+        }
+        out[f"{nt}x{nz}"] = row
+    return out
 
 
 def child(task: str) -> None:
@@ -68,6 +113,11 @@ def child(task: str) -> None:
             f"{nt}x{nz}": {"plain": per_cycle(nt, nz), "tangent": per_cycle(nt, nz, True)}
             for nt, nz in [(48, 16), (72, 24)]
         }
+    elif task.startswith("sequencing"):
+        runs = int(task.split(":")[1]) if ":" in task else 3
+        load = os.getloadavg()
+        out = {"calibration_s": calibration(), "load_before": load[0], **sequencing(runs)}
+        out["load_after"] = os.getloadavg()[0]
     elif task == "sweep":
         t0 = time.perf_counter()
         for changes in TABLE2:
@@ -110,6 +160,24 @@ def sweep_table2(jobs: int) -> float:
 def main() -> None:
     if len(sys.argv) == 3 and sys.argv[1] == "--child":
         child(sys.argv[2])
+        return
+    if len(sys.argv) >= 2 and sys.argv[1] == "sequencing":
+        runs = int(sys.argv[2]) if len(sys.argv) > 2 else 3
+        got = one_core(f"sequencing:{runs}")
+        print(
+            f"calibration (10 million Python additions): {got.pop('calibration_s'):.2f} s; "
+            f"load average {got.pop('load_before'):.2f} before, {got.pop('load_after'):.2f} after"
+        )
+        print(f"settled baseline, one core, best of {runs}: sequenced / unsequenced")
+        for grid, row in got.items():
+            assert isinstance(row, dict)
+            a, b, rel = row["auto"], row["off"], row["relative"]
+            print(
+                f"  {grid}: {a['wall']:.3f} s ({a['cycles']} cycles) / {b['wall']:.3f} s "
+                f"({b['cycles']} cycles), {b['wall'] / a['wall']:.2f}x; start states "
+                f"{row['start_gap_over_c']:.1e} C apart; power {rel['friction_power']:+.1e}, "
+                f"leakage {rel['oil_leakage']:+.1e}, minimum film {rel['min_film']:+.1e}"
+            )
         return
     print("baseline settled orbit, one core:")
     for grid, b in one_core("baseline").items():
