@@ -478,6 +478,18 @@ class Oil(_Section):
     """°C. When set, the film's viscosity is ``ρ ν(T)`` with ν on the Walther line (ASTM
     D341) through ``viscosity_40c`` and ``viscosity_100c`` (:mod:`pistondyn.oil`), and
     ``oil.viscosity`` is not used (it must be left at its default)."""
+    film_temperature: float | None = spec(
+        None,
+        "°C",
+        "the film's temperature, where its viscosity is taken (default: oil.temperature, "
+        "which stays the sump's)",
+        optional(between(-60.0, 200.0)),
+        number=True,
+    )
+    """°C. Needs ``oil.temperature``. The viscosity (the Walther line's, the mixture's) is
+    taken at this temperature; the dissolved fraction stays the sump's, saturated at
+    ``oil.temperature``. :func:`pistondyn.thermal.film_temperature` finds it from a heat
+    balance."""
     viscosity_40c: float | None = spec(
         None,
         "mm²/s",
@@ -1254,6 +1266,12 @@ class Case:
                     "at its default",
                 )
             return
+        if o.film_temperature is not None and o.temperature is None:
+            raise CaseError(
+                "oil.film_temperature",
+                o.film_temperature,
+                "is used only with oil.temperature (the sump's); set it or leave this unset",
+            )
         if o.temperature is None:
             for name in walther:
                 if getattr(o, name) is not None:
@@ -1292,11 +1310,12 @@ class Case:
                 "is replaced by the Walther viscosity while oil.temperature is set: leave it "
                 "at its default or unset oil.temperature",
             )
-        nu = oil.kinematic_viscosity(o.temperature, 40.0, o.viscosity_40c, 100.0, o.viscosity_100c)
+        film = o.temperature if o.film_temperature is None else o.film_temperature
+        nu = oil.kinematic_viscosity(film, 40.0, o.viscosity_40c, 100.0, o.viscosity_100c)
         if not nu >= oil.MIN_KINEMATIC:
             raise CaseError(
-                "oil.temperature",
-                o.temperature,
+                "oil.temperature" if o.film_temperature is None else "oil.film_temperature",
+                film,
                 f"gives ν = {nu:.3g} mm²/s, below {oil.MIN_KINEMATIC} mm²/s, the range of "
                 "ASTM D341's Walther form",
             )
@@ -1355,7 +1374,12 @@ class Case:
         if o.dilution == "table":
             assert o.solubility_table is not None and o.viscosity_table is not None
             w = dilution.table_solubility(o.solubility_table, o.temperature, self.suction_pressure)
-            mu = dilution.table_viscosity(o.viscosity_table, o.temperature, w)
+            if o.film_temperature is None:
+                mu = dilution.table_viscosity(o.viscosity_table, o.temperature, w)
+            else:
+                mu = dilution.table_viscosity(
+                    o.viscosity_table, o.film_temperature, w, "oil.film_temperature"
+                )
             return dilution.Dilution(mass_fraction=w, viscosity=mu)
         assert self.operating.refrigerant is not None
         assert o.flory_huggins_r is not None and o.flory_huggins_w0 is not None
@@ -1370,6 +1394,7 @@ class Case:
             oil_molar_mass=o.molar_mass,
             oil_viscosity=self._undiluted_viscosity(),
             interaction=o.viscosity_interaction,
+            film_temperature=o.film_temperature,
         )
 
     def _check_skirt(self) -> None:
@@ -1486,17 +1511,19 @@ class Case:
     def viscosity(self) -> float:
         """The film's dynamic viscosity (Pa·s): ``oil.viscosity``, or with
         ``oil.temperature`` the Walther equation's ``ρ ν(T)``; with ``oil.dilution`` the
-        mixture's (:attr:`dilution`)."""
+        mixture's (:attr:`dilution`); at ``oil.film_temperature`` when given."""
         if self._dilution is not None:
             return float(self._dilution.viscosity)
         return self._undiluted_viscosity()
 
     def _undiluted_viscosity(self) -> float:
+        """The undiluted oil's viscosity at the film's temperature (Pa·s)."""
         o = self.oil
         if o.temperature is None or o.viscosity_40c is None:
             return o.viscosity
         assert o.viscosity_100c is not None and o.density is not None
-        return oil.dynamic_viscosity(o.temperature, o.viscosity_40c, o.viscosity_100c, o.density)
+        film = o.temperature if o.film_temperature is None else o.film_temperature
+        return oil.dynamic_viscosity(film, o.viscosity_40c, o.viscosity_100c, o.density)
 
     @property
     def dilution(self) -> Any:

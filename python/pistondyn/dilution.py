@@ -184,15 +184,17 @@ def table_solubility(rows: Rows, temperature: float, pressure: float) -> float:
     )
 
 
-def table_viscosity(rows: Rows, temperature: float, mass_fraction: float) -> float:
+def table_viscosity(
+    rows: Rows, temperature: float, mass_fraction: float, field: str = "oil.temperature"
+) -> float:
     """Mixture viscosity (Pa·s) at ``temperature`` (°C) and refrigerant ``mass_fraction``
     from ``oil.viscosity_table``: ``ln μ`` linear in ``w`` on an isotherm and in ``T``
-    between isotherms."""
+    between isotherms; outside the table a :class:`CaseError` names ``field``."""
     return _interpolate(
         rows,
         temperature,
         mass_fraction,
-        field="oil.temperature",
+        field=field,
         table="oil.viscosity_table",
         value=temperature,
         what="the dissolved mass fraction",
@@ -304,17 +306,28 @@ def correlation(
     oil_molar_mass: float,
     oil_viscosity: float,
     interaction: float,
+    film_temperature: float | None = None,
 ) -> Dilution:
     """The sump oil saturated with ``fluid`` at ``temperature`` (°C) and ``pressure`` (Pa):
-    Flory–Huggins solubility, Grunberg–Nissan viscosity (module docstring)."""
+    Flory–Huggins solubility, Grunberg–Nissan viscosity (module docstring) at
+    ``film_temperature`` (°C; default ``temperature``) with the sump's composition;
+    ``oil_viscosity`` is the undiluted oil's at the film temperature."""
     from pistondyn.refrigerant import coolprop
 
     cp = coolprop()
     t = temperature + ZERO_CELSIUS
+    t_film = t if film_temperature is None else film_temperature + ZERO_CELSIUS
     log_a = math.log(refrigerant_activity(fluid, temperature, pressure))
     x1 = flory_huggins_mole_fraction(log_a, t, r, w0, w1)
     m1 = float(cp.PropsSI("M", fluid))
-    mu1 = float(cp.PropsSI("V", "T", t, "Q", 0.0, fluid))
+    try:
+        mu1 = float(cp.PropsSI("V", "T", t_film, "Q", 0.0, fluid))
+    except ValueError:
+        raise CaseError(
+            "oil.film_temperature" if film_temperature is not None else "oil.temperature",
+            t_film - ZERO_CELSIUS,
+            f"must lie on {fluid}'s saturation line (its liquid viscosity there)",
+        ) from None
     return Dilution(
         mass_fraction=mass_fraction(x1, m1, oil_molar_mass),
         viscosity=grunberg_nissan(x1, mu1, oil_viscosity, interaction),
