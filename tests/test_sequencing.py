@@ -118,7 +118,8 @@ def test_a_start_between_the_grids_basin_boundaries_lands_where_the_requested_gr
 
 def test_a_contact_case_sequenced_settles_on_its_own_state() -> None:
     # The 1 mPa·s oil in asperity contact (tests/test_contact.py, 24×8: sequenced by its
-    # crank steps, the coarse phase at 24×8 with 90). Achieved: starts 1e-6 C apart.
+    # crank steps, the coarse phase at 24×8 with 90). Achieved: starts 2.3e-6 C apart, 4
+    # cycles against 39.
     case = Case().replace({"numerics.n_theta": 24, "numerics.n_z": 8, "oil.viscosity": 1e-3})
     assert not_sequenced_because(case) is None
     seq, own = quiet(case, "auto"), quiet(case, "off")
