@@ -65,16 +65,27 @@ def test_the_drive_reads_the_refrigerants_pressures() -> None:
 
 def test_the_settled_baseline_given_by_the_refrigerant_is_todays() -> None:
     """The paper's pressures are CoolProp's rounded to 4 and 5 digits: 114.8 kPa is off by
-    3.7e-4 (its rounding allows 4.4e-4), 1469.8 kPa by 1.5e-5. Measured at 48 × 16: the
-    leakage, which follows the pressure difference across the band, moves by 3.0e-4; the
-    power, the minimum film and the eccentricity by at most 1.7e-5."""
+    3.7e-4 (its rounding allows 4.4e-4), 1469.8 kPa by 1.5e-5. Measured at 48 × 16 with
+    CoolProp's pressures given as numbers: the leakage, which follows the pressure
+    difference across the band, moves by 1.0e-4; the power, the minimum film and the
+    eccentricity by at most 9.4e-6. (While the cycle map still reads the skirt end's
+    pressure from the field, 114.8 kPa, the refrigerant case moves the leakage by 3.0e-4 and
+    the others by 1.7e-5: within the same bounds.)"""
     base = simulate(Case()).summary
-    lbp = simulate(Case().replace({**LBP, "operating.polytropic_exponent": 1.1})).summary
-    # The suction pressure's rounding, 0.05/114.8 = 4.4e-4, bounds the leakage's change.
-    assert lbp.oil_leakage == pytest.approx(base.oil_leakage, rel=4.4e-4)
-    # 3x the measured 1.7e-5.
-    for name in ("friction_power", "min_film", "max_eccentricity_ratio"):
-        assert getattr(lbp, name) == pytest.approx(getattr(base, name), rel=5e-5), name
+    ref = Case().replace({**LBP, "operating.polytropic_exponent": 1.1})
+    num = Case().replace(
+        {
+            "operating.suction_pressure": ref.suction_pressure,
+            "operating.discharge_pressure": ref.discharge_pressure,
+        }
+    )
+    for case in (ref, num):
+        lbp = simulate(case).summary
+        # The suction pressure's rounding, 0.05/114.8 = 4.4e-4, bounds the leakage's change.
+        assert lbp.oil_leakage == pytest.approx(base.oil_leakage, rel=4.4e-4)
+        # 3x the larger measured 1.7e-5.
+        for name in ("friction_power", "min_film", "max_eccentricity_ratio"):
+            assert getattr(lbp, name) == pytest.approx(getattr(base, name), rel=5e-5), name
 
 
 @pytest.mark.parametrize(

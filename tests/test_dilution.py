@@ -133,10 +133,8 @@ def test_grunberg_nissan_against_the_published_isotherm() -> None:
     mu, mu2 = mix[:, 3] * 1e-3, HOT[0, 3] * 1e-3
 
     def err(g: float) -> np.ndarray:
-        return (
-            np.array([d.grunberg_nissan(a, b, mu2, g) for a, b in zip(x, mu1, strict=True)]) / mu
-            - 1
-        )
+        fit = [d.grunberg_nissan(a, b, mu2, g) for a, b in zip(x, mu1, strict=True)]
+        return np.asarray(np.array(fit) / mu - 1.0)
 
     assert np.all(err(0.0) < -0.24) and np.min(err(0.0)) > -0.49
     excess = np.log(mu) - x * np.log(mu1) - (1 - x) * np.log(mu2)
