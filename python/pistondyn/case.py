@@ -1217,7 +1217,15 @@ class Case:
                     f"'reynolds'); numerics.cavitation is {n.cavitation!r} with threshold "
                     f"{n.cavitation_threshold!r}",
                 )
-            lowest, where = self.suction_pressure, "the suction pressure"
+            where = (
+                "operating.suction_pressure"
+                if op.refrigerant is None
+                else (
+                    f"the suction pressure ({op.refrigerant} saturated at the evaporating "
+                    "temperature)"
+                )
+            )
+            lowest = self.suction_pressure
             if op.pressure_table is not None:
                 table_min = min(p for _, p in op.pressure_table)
                 if table_min < lowest:
