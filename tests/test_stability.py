@@ -22,7 +22,7 @@ from pistondyn.cli import main
 from pistondyn.cycle_map import CaseMap
 from pistondyn.result import Result
 from pistondyn.settle import forward_difference_jacobian
-from pistondyn.stability import StabilityMap, dominant_multiplier, stability_map
+from pistondyn.stability import StabilityMap, _check_axes, dominant_multiplier, stability_map
 from pistondyn.sweep import load_results
 
 # Coarse on purpose: a 16×5 grid and 72 crank steps settle a Gümbel case in ~0.1 s.
@@ -255,3 +255,9 @@ def test_the_function_refuses_bad_input() -> None:
     with pytest.raises(CaseError, match="case"):
         stability_map("case.toml", {"piston.pin_z": [5e-3], "oil.viscosity": [1e-3]})  # type: ignore[arg-type]
     assert pistondyn.stability_map is stability_map
+    # A NumPy axis is taken as plain numbers, an integer field's values stay integers.
+    axes = _check_axes(
+        case, {"numerics.n_theta": np.array([12, 16]), "oil.viscosity": np.array([1e-3])}
+    )
+    assert axes == {"numerics.n_theta": [12, 16], "oil.viscosity": [1e-3]}
+    assert [type(v) for v in axes["numerics.n_theta"]] == [int, int]

@@ -32,7 +32,7 @@ import math
 import numbers
 import tempfile
 import warnings
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -114,7 +114,9 @@ class StabilityMap:
         return plot.stability_map_figure(self.frame, self.fields)
 
 
-def _check_axes(case: Case, vary: Any) -> tuple[str, str]:
+def _check_axes(case: Case, vary: Any) -> dict[str, list[Any]]:
+    """The map's two axes as lists, checked: two case fields, each a non-empty list of
+    distinct finite numbers."""
     if not isinstance(vary, Mapping) or len(vary) != 2:
         shown = list(vary) if isinstance(vary, Mapping) else vary
         raise CaseError(
@@ -123,15 +125,18 @@ def _check_axes(case: Case, vary: Any) -> tuple[str, str]:
             "a stability map needs exactly two fields, each with its values: "
             "{'skirt.barrel_height': [...], 'skirt.barrel_crest': [...]}",
         )
-    for name, values in vary.items():
+    axes: dict[str, list[Any]] = {}
+    for name, given in vary.items():
         try:
             case.get(str(name))
         except (KeyError, ValueError):
             raise CaseError(
-                str(name), values, "is not a case field (dotted, e.g. piston.clearance)"
+                str(name), given, "is not a case field (dotted, e.g. piston.clearance)"
             ) from None
-        if isinstance(values, str | bytes | Mapping) or not isinstance(values, Sequence):
-            raise CaseError(str(name), values, "must be a list of numbers (the map's axis)")
+        if isinstance(given, str | bytes | Mapping) or not isinstance(given, Iterable):
+            raise CaseError(str(name), given, "must be a list of numbers (the map's axis)")
+        values = list(given)
+        axes[str(name)] = values
         if not values:
             raise CaseError(str(name), list(values), "needs at least one value")
         for v in values:
@@ -139,8 +144,10 @@ def _check_axes(case: Case, vary: Any) -> tuple[str, str]:
                 raise CaseError(str(name), v, "a map's axis takes finite numbers only")
         if len(set(values)) != len(values):
             raise CaseError(str(name), list(values), "repeats a value")
-    a, b = (str(k) for k in vary)
-    return a, b
+        # Plain Python numbers (a NumPy axis too): an integer stays one (grid counts).
+        axes[str(name)] = [int(v) if isinstance(v, numbers.Integral) else float(v) for v in values]
+    a, b = axes
+    return {a: axes[a], b: axes[b]}
 
 
 def stability_map(
@@ -170,7 +177,9 @@ def stability_map(
 
     if not isinstance(case, Case):
         raise CaseError("case", case, "must be a pistondyn.Case")
-    fields = _check_axes(case, vary)
+    axes = _check_axes(case, vary)
+    a, b = axes
+    fields = (a, b)
     if states is not None and (
         isinstance(states, bool) or not isinstance(states, int) or states < 1
     ):
@@ -184,7 +193,7 @@ def stability_map(
     try:
         frame = sweep(
             case,
-            {k: list(v) for k, v in vary.items()},
+            axes,
             jobs=jobs,
             client=client,
             out=store,
