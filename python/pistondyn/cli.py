@@ -640,14 +640,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--objective",
         action="append",
         metavar="[max:]NAME",
-        help="summary figure to minimise (max: to maximise), e.g. friction_power; "
-        "repeat for a Pareto front (default: friction_power)",
+        help="summary figure to minimise (max: to maximise), e.g. friction_power, or "
+        "stability_margin (1 - |mu|max); repeat for a Pareto front (default: friction_power)",
     )
     op.add_argument(
         "--constraint",
         action="append",
         metavar="'NAME OP VALUE'",
-        help="e.g. 'min_film >= 1.5e-6' (SI); repeat for more",
+        help="e.g. 'min_film >= 1.5e-6' (SI) or 'stability_margin >= 0.02'; repeat for more",
     )
     op.add_argument("--trials", type=int, default=40, help="cases to simulate (default 40)")
     op.add_argument("--jobs", type=int, default=None, help="local worker processes")
