@@ -195,6 +195,13 @@ class Summary:
     running_clearance: float
     """The radial clearance at the running temperatures (m, :attr:`Case.hot_clearance`):
     ``piston.clearance`` without ``thermal`` temperatures."""
+    indicated_power: float
+    """The cycle's indicated power ``−f ∮ p dV`` (W): the work the piston does on the gas
+    per revolution (the trapezoid rule over the steps, periodic; ``V = π R² (c s_stroke +
+    s)``), times the crank speed."""
+    friction_share: float
+    """``friction_power / indicated_power`` (-): what the piston–bore friction costs per
+    unit of the gas's indicated power."""
     cycles: int
     """Cycles simulated to settle (Jacobian probes included)."""
     multistable: bool | None = None
@@ -387,6 +394,20 @@ def compare_verdicts(
     )
 
 
+def indicated_power(r: Result) -> float:
+    """``−f ∮ p dV`` (W) over the result's steps, which cover one revolution evenly: the
+    trapezoid rule, closed periodically, with the cylinder volume ``π R² (c·stroke + s)``.
+    For the ideal valve cycle it is the closed form
+    ``f n/(n−1) p_s (V_BDC − V_c (p_d/p_s)^(1/n)) ((p_d/p_s)^((n−1)/n) − 1)`` to 4e-5 at
+    360 steps (tests/test_result_designer.py)."""
+    c = r.case
+    area = math.pi * c.piston.radius**2
+    volume = area * (c.operating.clearance_volume_ratio * c.crank.stroke + r.displacement)
+    p = np.asarray(r.cylinder_pressure, dtype=np.float64)
+    work = float(np.sum(0.5 * (p + np.roll(p, -1)) * (np.roll(volume, -1) - volume)))
+    return -work * c.operating.speed
+
+
 def lateral_energy_terms(r: Result) -> dict[str, float]:
     """The energy balance of the lateral motion over ``r``'s cycle (J), as the
     :class:`Summary` fields ``lateral_work_*``, ``lateral_kinetic_energy_change``,
@@ -567,6 +588,7 @@ class Result:
         )
         kinetic = np.nan_to_num(self.lateral_kinetic_energy, nan=0.0)
         j = int(np.argmax(kinetic))
+        indicated = indicated_power(self)
         self.summary = Summary(
             friction_power=float(np.mean(self.friction_power)),
             oil_leakage=q_out,
@@ -589,6 +611,10 @@ class Result:
             if self.case.dilution is None
             else float(self.case.dilution.mass_fraction),
             running_clearance=self.case.hot_clearance,
+            indicated_power=indicated,
+            friction_share=float(np.mean(self.friction_power)) / indicated
+            if indicated > 0
+            else math.nan,
             cycles=self.cycles,
             multistable=None if self.other_states is None else len(self.other_states) > 0,
             plausibility=plausibility(
