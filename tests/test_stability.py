@@ -252,6 +252,8 @@ def test_the_function_refuses_bad_input() -> None:
         stability_map(case, {"piston.pin_z": [5e-3], "oil.viscosity": [math.nan]})
     with pytest.raises(CaseError, match="states"):
         stability_map(case, {"piston.pin_z": [5e-3], "oil.viscosity": [1e-3]}, states=0)
+    with pytest.raises(CaseError, match="folder path"):
+        stability_map(case, {"piston.pin_z": [5e-3], "oil.viscosity": [1e-3]}, out="")
     with pytest.raises(CaseError, match="case"):
         stability_map("case.toml", {"piston.pin_z": [5e-3], "oil.viscosity": [1e-3]})  # type: ignore[arg-type]
     assert pistondyn.stability_map is stability_map

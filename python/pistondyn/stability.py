@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
 import tempfile
 import warnings
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -184,6 +185,8 @@ def stability_map(
         isinstance(states, bool) or not isinstance(states, int) or states < 1
     ):
         raise CaseError("states", states, "must be an integer >= 1 (starts per axis) or None")
+    if out is not None and (not isinstance(out, str | os.PathLike) or str(out) == ""):
+        raise CaseError("out", out, "must be a folder path (str or os.PathLike), or None")
     out_dir = None if out is None else Path(out)
     # The multipliers are read back from the sweep's stored results: without ``out`` the
     # sweep records into a folder of its own, removed afterwards.
