@@ -3,6 +3,7 @@ Newton ends at the round-off of its forces instead of failing on a tolerance."""
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import pytest
@@ -58,3 +59,26 @@ def test_jfo_with_sor_is_refused_at_construction() -> None:
 def test_the_classes_document_themselves() -> None:
     assert _core.FilmSolver.__doc__ and "cavitation" in _core.FilmSolver.__doc__
     assert _core.Stepper.__doc__ and "caps" not in _core.Stepper.__doc__
+
+
+@pytest.mark.parametrize("f", [1.0, 0.5, 0.0])
+def test_a_starved_skirt_end_feeds_the_film_in_proportion_to_its_fill(f: float) -> None:
+    # FILM is a parallel gap with equal end pressures sliding at U > 0: nothing builds a
+    # pressure, and the fill f fed at the skirt end crosses the band as the Couette flux:
+    # -pi R U C f through every face in the piston's frame, plus U times the gap's area
+    # 2 pi R C relative to the bore: pi R U C (2 - f).
+    sol = _core.FilmSolver(24, 8, "jfo").solve(**FILM, skirt_fraction=f)
+    r, u, c = FILM["radius"], FILM["sliding_speed"], FILM["clearance"]
+    exact = math.pi * r * u * c * (2.0 - f)
+    # Round-off of the sums over the ring's 24 columns: 1e-13 of the flooded flow.
+    assert sol.flow_bottom == pytest.approx(exact, rel=0, abs=1e-13 * math.pi * r * u * c)
+    assert sol.flow_top == pytest.approx(exact, rel=0, abs=1e-13 * math.pi * r * u * c)
+
+
+@pytest.mark.parametrize("name", ["crown_fraction", "skirt_fraction"])
+def test_a_starved_end_needs_the_mass_conserving_film(name: str) -> None:
+    with pytest.raises(pd.CaseError, match=f"{name}.*needs the mass-conserving film") as info:
+        _core.FilmSolver(24, 8, "gumbel").solve(**FILM, **{name: 0.5})
+    assert info.value.field == name
+    with pytest.raises(pd.CaseError, match=r"must lie in \[0, 1\]"):
+        _core.FilmSolver(24, 8, "jfo").solve(**FILM, **{name: 1.5})

@@ -120,6 +120,11 @@ def test_content_round_trip_and_errors() -> None:
         stepper(case, cavitation="jfo", cavity_pressure=-1.0)
     with pytest.raises(pistondyn.CaseError, match="crown_fraction"):
         stepper(case, cavitation="jfo", crown_fraction=1.5)
+    with pytest.raises(pistondyn.CaseError, match="skirt_fraction"):
+        stepper(case, cavitation="jfo", skirt_fraction=-0.5)
+    # The other models' ends are full: a starved end is refused, not ignored.
+    with pytest.raises(pistondyn.CaseError, match="skirt_fraction.*mass-conserving"):
+        stepper(case, cavitation="gumbel", skirt_fraction=0.5)
 
 
 def test_film_solver_jfo_needs_dt_for_squeeze() -> None:

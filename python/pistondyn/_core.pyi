@@ -153,6 +153,7 @@ class FilmSolver:
         dt: float | None = None,
         cavity_pressure: float | None = None,
         crown_fraction: float = 1.0,
+        skirt_fraction: float = 1.0,
         return_pressure: bool = False,
     ) -> FilmSolution:
         """Solve the film at one instant. SI units, absolute pressures.
@@ -168,7 +169,9 @@ class FilmSolver:
         ``content`` the oil fractions θ ``(n_theta, n_z)`` at the start (default flooded),
         ``dt`` (s) one implicit step from it (``None``: the steady film, which needs
         ``de_top = de_bottom = 0``), ``cavity_pressure`` (Pa, default ``p_bottom``; at most
-        both end pressures), ``crown_fraction`` the oil fraction supplied at the crown (0..1).
+        both end pressures), ``crown_fraction`` and ``skirt_fraction`` the oil fractions
+        supplied at the crown and at the band's lower end (0..1, 1: flooded; below 1 only
+        with ``"jfo"``: the other models' ends are full).
         With ``"gumbel"``/``"reynolds"`` a ``cavity_pressure`` replaces the gas line as the
         cavitation threshold by that constant. Releases the GIL. Raises
         ``CaseError`` (a ``ValueError``) naming the
@@ -196,8 +199,10 @@ class Stepper:
     ``friction_coefficient`` and optionally ``model``, the law ``F(λ)``: ``"hu_fit"``
     (default) or ``"gaussian"``; ``None``: no contact model (a vanishing film is an error).
     ``cavity_pressure`` (Pa, default the crankcase pressure ``p_bottom``) and
-    ``crown_fraction`` (0..1) are the mass-conserving film's boundary data (``"jfo"``); its
-    oil content is carried from step to step (``content``, ``set_content``).
+    ``crown_fraction``/``skirt_fraction`` (0..1, the oil fractions fed at the crown and at
+    the band's lower end; below 1 only with ``"jfo"``) are the mass-conserving film's
+    boundary data; its oil content is carried from step to step (``content``,
+    ``set_content``).
     ``cavitation_threshold``: where ``"gumbel"``/``"reynolds"`` cavitate, the paper's
     ``"gas_line"`` or the constant ``"cavity_pressure"`` (to compare with ``"jfo"``).
     """
@@ -224,6 +229,7 @@ class Stepper:
         asperity: Mapping[str, float | str] | None = None,
         cavity_pressure: float | None = None,
         crown_fraction: float = 1.0,
+        skirt_fraction: float = 1.0,
         cavitation_threshold: Literal["gas_line", "cavity_pressure"] = "gas_line",
     ) -> Self: ...
     @property

@@ -5,6 +5,7 @@ use numpy::ndarray::Array2;
 use numpy::{PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 use reynolds::cavitation::jfo::Jfo;
+use reynolds::EndSupply;
 use reynolds::{Cavitation, FilmInput, Grid, Method, Profile, SorOptions, Value};
 
 /// The skirt's profile from `(z, δ)` pairs (m, m) and an ovality (m).
@@ -117,7 +118,7 @@ impl PyFilmSolver {
     }
 
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (*, radius, clearance, viscosity, piston_length, band_end, pin_z, e_top, e_bottom, de_top, de_bottom, sliding_speed, p_top, p_bottom, profile=None, ovality=0.0, content=None, dt=None, cavity_pressure=None, crown_fraction=1.0, return_pressure=false))]
+    #[pyo3(signature = (*, radius, clearance, viscosity, piston_length, band_end, pin_z, e_top, e_bottom, de_top, de_bottom, sliding_speed, p_top, p_bottom, profile=None, ovality=0.0, content=None, dt=None, cavity_pressure=None, crown_fraction=1.0, skirt_fraction=1.0, return_pressure=false))]
     fn solve(
         &mut self,
         py: Python<'_>,
@@ -140,6 +141,7 @@ impl PyFilmSolver {
         dt: Option<f64>,
         cavity_pressure: Option<f64>,
         #[pyo3(from_py_with = crate::arg::crown_fraction)] crown_fraction: f64,
+        #[pyo3(from_py_with = crate::arg::skirt_fraction)] skirt_fraction: f64,
         #[pyo3(from_py_with = crate::arg::return_pressure)] return_pressure: bool,
     ) -> PyResult<FilmSolution> {
         let input = FilmInput {
@@ -174,8 +176,12 @@ impl PyFilmSolver {
             .transpose()?;
         let model = Jfo {
             cavity_pressure,
-            crown_fraction,
+            supply: EndSupply::fractions(crown_fraction, skirt_fraction),
         };
+        inner
+            .cavitation()
+            .check_supply(&model.supply)
+            .map_err(crate::error::to_py)?;
         let signals = Signals::new();
         let sol = py
             .detach(|| {

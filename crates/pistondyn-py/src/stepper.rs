@@ -8,6 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyAnyMethods;
 use pyo3::types::PyDict;
 use reynolds::cavitation::jfo::Jfo;
+use reynolds::EndSupply;
 use reynolds::{
     Asperity, Cavitation, Grid, GumbelFlows, Method, Model, PistonParams, State, StepInput,
     StepOutput,
@@ -68,7 +69,7 @@ fn outputs_dict<'py>(py: Python<'py>, outs: &[StepOutput]) -> PyResult<Bound<'py
 impl PyStepper {
     #[new]
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (*, mass, inertia_pin, radius, length, pin_z, cg_z, clearance, viscosity, n_theta=48, n_z=16, cavitation="gumbel", solver="auto", friction_in_rod_force=true, gumbel_flows="linear", profile=None, ovality=0.0, asperity=None, cavity_pressure=None, crown_fraction=1.0, cavitation_threshold="gas_line"))]
+    #[pyo3(signature = (*, mass, inertia_pin, radius, length, pin_z, cg_z, clearance, viscosity, n_theta=48, n_z=16, cavitation="gumbel", solver="auto", friction_in_rod_force=true, gumbel_flows="linear", profile=None, ovality=0.0, asperity=None, cavity_pressure=None, crown_fraction=1.0, skirt_fraction=1.0, cavitation_threshold="gas_line"))]
     fn new(
         #[pyo3(from_py_with = crate::arg::mass)] mass: f64,
         #[pyo3(from_py_with = crate::arg::inertia_pin)] inertia_pin: f64,
@@ -89,6 +90,7 @@ impl PyStepper {
         asperity: Option<Bound<'_, PyDict>>,
         cavity_pressure: Option<f64>,
         #[pyo3(from_py_with = crate::arg::crown_fraction)] crown_fraction: f64,
+        #[pyo3(from_py_with = crate::arg::skirt_fraction)] skirt_fraction: f64,
         cavitation_threshold: &str,
     ) -> PyResult<Self> {
         let params = PistonParams {
@@ -110,11 +112,10 @@ impl PyStepper {
             gumbel_flows: gumbel_flows.parse::<GumbelFlows>().map_err(to_py)?,
             jfo: Jfo {
                 cavity_pressure,
-                crown_fraction,
+                supply: EndSupply::fractions(crown_fraction, skirt_fraction),
             },
             threshold: cavitation_threshold.parse().map_err(to_py)?,
         };
-        model.jfo.validate().map_err(to_py)?;
         let mut inner =
             reynolds::Stepper::with_model(params, grid, model, method).map_err(to_py)?;
         inner

@@ -182,7 +182,7 @@ impl FilmSolver {
             Some(lu) => lu,
             slot => slot.insert(BandLu::new(grid)?),
         };
-        let prob = jfo::Problem::new(&st, input, p_cav, jfo.crown_fraction, dt, &start.m);
+        let prob = jfo::Problem::new(&st, input, p_cav, jfo.supply, dt, &start.m);
         let w = LoadWeights::new(&st, input);
         let mut pair = prob.start(None, None);
         let mut v = [input.de_top, input.de_bottom];

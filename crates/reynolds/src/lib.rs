@@ -37,6 +37,7 @@ pub mod film_solver;
 pub mod grid;
 pub mod loads;
 pub mod solve;
+pub mod supply;
 
 pub use cavitation::Cavitation;
 pub use contact::{Asperity, ContactLoads};
@@ -49,3 +50,4 @@ pub use film_solver::{FilmSolution, FilmSolver};
 pub use grid::Grid;
 pub use loads::Loads;
 pub use solve::{LinearParts, Method, SorOptions, SorStats};
+pub use supply::{EndFill, EndSupply};

@@ -44,7 +44,7 @@ fn without_cavitation_jfo_is_the_full_film() {
     let mut jfo = FilmSolver::new(g, Cavitation::Jfo, Method::Auto).unwrap();
     let deep = Jfo {
         cavity_pressure: Some(0.0),
-        crown_fraction: 1.0,
+        supply: reynolds::EndSupply::FLOODED,
     };
     for (de_top, de_bottom, dt) in [(0.0, 0.0, None), (3e-6, -5e-6, Some(4.6e-5))] {
         let mut inp = busy();
@@ -199,7 +199,7 @@ fn steady_axisymmetric_barrel_matches_the_exact_1d_solution() {
         inp.profile = profile.clone();
         let jfo = Jfo {
             cavity_pressure: Some(0.0),
-            crown_fraction: 1.0,
+            supply: reynolds::EndSupply::FLOODED,
         };
         let sol = s.solve_jfo(&inp, &jfo, None, None, &never).unwrap();
         let oil = sol.oil.as_ref().unwrap();
@@ -361,7 +361,7 @@ fn oscillating_squeeze_matches_the_exact_solution() {
         // The gap at the end of the step; the content carried from the last one.
         let inp = film(t1);
         let st = Stencil::new(g, &inp);
-        let prob = Problem::new(&st, &inp, 0.0, 1.0, Some(dt), &m);
+        let prob = Problem::new(&st, &inp, 0.0, reynolds::EndSupply::FLOODED, Some(dt), &m);
         let w = reynolds::loads::LoadWeights::new(&st, &inp);
         let mut pair = prob.start(last.as_ref(), None);
         let mut v = [0.0, 0.0];
@@ -497,7 +497,14 @@ fn a_non_finite_iterate_is_a_typed_error_at_once() {
     let g = Grid::new(24, 8).unwrap();
     let st = Stencil::new(g, &inp);
     let m = node_film(&st, &inp);
-    let prob = Problem::new(&st, &inp, inp.p_bottom, 1.0, None, &m);
+    let prob = Problem::new(
+        &st,
+        &inp,
+        inp.p_bottom,
+        reynolds::EndSupply::FLOODED,
+        None,
+        &m,
+    );
     let w = LoadWeights::new(&st, &inp);
     let mut lu = BandLu::new(g).unwrap();
     let mut pair = prob.start(None, None);
@@ -519,4 +526,65 @@ fn a_non_finite_iterate_is_a_typed_error_at_once() {
     assert!(located
         .to_string()
         .contains("non-finite at iteration 1 at crank angle 57.30°"));
+}
+
+/// A starved skirt end feeds the film in proportion to its fill. Parallel gap (`e = 0`),
+/// both ends at the cavity pressure, the piston sliding toward the crankcase (`U > 0`): in
+/// the piston's frame the bore drags the oil toward the crown, so it enters through the
+/// skirt end. Nothing builds a pressure (no wedge, no squeeze, equal end pressures): `p =
+/// p_cav` everywhere, and the steady balance carries the fill `f` fed at the skirt
+/// unchanged through every face as the Couette flux `−(U/2) C f` per unit of
+/// circumference: `Q = −π R U C f` through every face (`+z`, the piston's frame), `∝ f`.
+/// `f = 1` written as a fraction gives the flooded end's bits.
+#[test]
+fn a_starved_skirt_end_feeds_the_film_in_proportion_to_its_fill() {
+    use reynolds::{EndFill, EndSupply};
+    let g = Grid::new(24, 8).unwrap();
+    let mut solver = FilmSolver::new(g, Cavitation::Jfo, Method::Auto).unwrap();
+    let u = 2.5;
+    let mut inp = busy();
+    (inp.e_top, inp.e_bottom, inp.sliding_speed) = (0.0, 0.0, u);
+    inp.p_top = inp.p_bottom;
+    for f in [1.0, 0.6, 0.25, 0.0] {
+        let jfo = Jfo {
+            cavity_pressure: None,
+            supply: EndSupply {
+                crown: EndFill::Flooded,
+                skirt: EndFill::from_fraction(f),
+            },
+        };
+        let sol = solver.solve_jfo(&inp, &jfo, None, None, &never).unwrap();
+        let (q_top, q_bottom) = sol.oil.unwrap().face_flows;
+        let exact = -std::f64::consts::PI * R * u * C * f;
+        // Round-off of a sum over 24 columns of the ring (a few ulp each): 1e-13 of the
+        // flooded flow.
+        let scale = std::f64::consts::PI * R * u * C;
+        assert!(
+            (q_bottom - exact).abs() < 1e-13 * scale,
+            "f = {f}: {q_bottom} vs {exact}"
+        );
+        assert!(
+            (q_top - exact).abs() < 1e-13 * scale,
+            "f = {f}: {q_top} vs {exact}"
+        );
+    }
+    // f = 1 as a fraction is the flooded end, bit for bit, on a busy transient film.
+    let mut inp = busy();
+    (inp.de_top, inp.de_bottom) = (2e-6, -3e-6);
+    let mut solve = |skirt: EndFill| {
+        let jfo = Jfo {
+            cavity_pressure: None,
+            supply: EndSupply {
+                crown: EndFill::Flooded,
+                skirt,
+            },
+        };
+        solver
+            .solve_jfo(&inp, &jfo, None, Some(4.6e-5), &never)
+            .unwrap()
+    };
+    let (a, b) = (solve(EndFill::Flooded), solve(EndFill::Fraction(1.0)));
+    assert_eq!(a.loads, b.loads);
+    assert_eq!(a.pressure, b.pressure);
+    assert_eq!(a.oil.unwrap().content, b.oil.unwrap().content);
 }

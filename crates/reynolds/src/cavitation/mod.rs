@@ -26,6 +26,7 @@ use crate::error::{invalid, Error, Result, Value};
 use crate::film::FilmInput;
 use crate::loads::LoadWeights;
 use crate::solve::LinearParts;
+use crate::supply::EndSupply;
 
 /// The cavitation model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -89,6 +90,24 @@ impl Cavitation {
             Self::Gumbel => Scheme::Superposed(Superposed::Gumbel),
             Self::Reynolds => Scheme::Superposed(Superposed::SwiftStieber),
             Self::Jfo => Scheme::MassConserving,
+        }
+    }
+
+    /// Whether the model can take `supply`: the mass-conserving film any fill, the
+    /// superposed models (a full film between Dirichlet ends) only flooded ends.
+    pub fn check_supply(self, supply: &EndSupply) -> Result<()> {
+        supply.validate()?;
+        match (self.scheme(), supply.starved()) {
+            (Scheme::Superposed(_), Some((name, f))) => Err(invalid(
+                name,
+                f,
+                &format!(
+                    "a starved end (< 1) needs the mass-conserving film, cavitation = 'jfo' \
+                     (it is '{}')",
+                    self.name()
+                ),
+            )),
+            _ => Ok(()),
         }
     }
 

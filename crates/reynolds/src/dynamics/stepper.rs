@@ -215,6 +215,8 @@ impl Stepper {
         method: Method,
     ) -> Result<Self> {
         params.validate()?;
+        model.jfo.validate()?;
+        model.cavitation.check_supply(&model.jfo.supply)?;
         if let Method::Sor(_) = method {
             return Err(invalid(
                 "solver",
@@ -774,7 +776,7 @@ impl Stepper {
             Some(lu) => lu,
             None => BandLu::new(g)?,
         };
-        let mut prob = Problem::new(st, film, p_cav, jfo.crown_fraction, Some(s.dt), &content.m);
+        let mut prob = Problem::new(st, film, p_cav, jfo.supply, Some(s.dt), &content.m);
         if let Some(last) = &content.pair {
             prob = prob.scaled_to(last);
         }

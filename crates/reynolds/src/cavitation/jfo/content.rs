@@ -124,16 +124,17 @@ pub fn remap(st: &Stencil, input: &FilmInput, content: &mut Content, jfo: &Jfo) 
         // a full region maps onto full cells of the new band exactly (h is linear between
         // the profile's stations), so the remap makes no spurious squeeze.
         let mut old: Vec<(f64, f64, f64, u8)> = Vec::with_capacity(nz + 1);
-        old.push((0.0, 0.5 * dz_o, jfo.crown_fraction, 0));
+        let (crown, skirt) = (jfo.supply.crown.fraction(i), jfo.supply.skirt.fraction(i));
+        old.push((0.0, 0.5 * dz_o, crown, 0));
         for j in 1..nz - 1 {
             let zc = j as f64 * dz_o;
             let theta = content.m[g.node(i, j)] / h(zc);
             old.push((zc - 0.5 * dz_o, zc + 0.5 * dz_o, theta, 1));
         }
-        old.push((z_old - 0.5 * dz_o, z_old, 1.0, 2));
+        old.push((z_old - 0.5 * dz_o, z_old, skirt, 2));
         if z_new > z_old {
-            // Flooded supply at the lower end.
-            old.push((z_old, z_new, 1.0, 2));
+            // The band the lower end uncovers holds the supply there.
+            old.push((z_old, z_new, skirt, 2));
         }
         // Pieces of the new band: label 0 top / 1 interior (cell j) / 2 bottom / 3 outside.
         let new_piece = |z: f64| -> (u8, usize) {
@@ -181,8 +182,8 @@ pub fn remap(st: &Stencil, input: &FilmInput, content: &mut Content, jfo: &Jfo) 
         }
         out.top += ring(i) * (to_int_top - from_int_top);
         out.bottom += ring(i) * (to_int_bot - from_int_bot);
-        m_new[g.node(i, 0)] = jfo.crown_fraction * h(0.0);
-        m_new[g.node(i, nz - 1)] = h(z_new);
+        m_new[g.node(i, 0)] = crown * h(0.0);
+        m_new[g.node(i, nz - 1)] = skirt * h(z_new);
         for j in 1..nz - 1 {
             m_new[g.node(i, j)] /= dz_n;
         }

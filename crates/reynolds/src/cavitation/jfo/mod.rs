@@ -31,6 +31,7 @@ pub use newton::{Coupling, Ncp, Seen, Solved};
 pub use problem::{Pair, Problem};
 
 use crate::error::{invalid, pressure, Result};
+use crate::supply::EndSupply;
 
 /// Boundary conditions of the mass-conserving film.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,28 +39,22 @@ pub struct Jfo {
     /// Cavity pressure `p_cav` (Pa, absolute); `None`: the pressure at the band's lower end
     /// (the crankcase: the oil is saturated with refrigerant there and gives gas off below).
     pub cavity_pressure: Option<f64>,
-    /// Oil fraction available at the crown end, `0..=1` (1: flooded).
-    pub crown_fraction: f64,
+    /// The oil fed at the crown and at the band's lower end.
+    pub supply: EndSupply,
 }
 
 impl Default for Jfo {
     fn default() -> Self {
         Self {
             cavity_pressure: None,
-            crown_fraction: 1.0,
+            supply: EndSupply::FLOODED,
         }
     }
 }
 
 impl Jfo {
     pub fn validate(&self) -> Result<()> {
-        if !(self.crown_fraction.is_finite() && (0.0..=1.0).contains(&self.crown_fraction)) {
-            return Err(invalid(
-                "crown_fraction",
-                self.crown_fraction,
-                "must lie in [0, 1]",
-            ));
-        }
+        self.supply.validate()?;
         if let Some(p) = self.cavity_pressure {
             pressure("cavity_pressure", p)?;
         }

@@ -6,6 +6,7 @@ use crate::assemble::Stencil;
 use crate::film::FilmInput;
 use crate::grid::Grid;
 use crate::loads::LoadWeights;
+use crate::supply::EndSupply;
 
 /// The unknowns of a mass-conserving solve at every half-ring node: the gauge pressure
 /// `P = p − p_cav` (Pa) and the void `r = h^{n+1} − m^{n+1}` (m), the gap the oil does not
@@ -23,7 +24,8 @@ pub struct Problem<'a> {
     pub st: &'a Stencil,
     pub input: &'a FilmInput,
     pub p_cav: f64,
-    pub theta_top: f64,
+    /// The oil fed at the ends (the boundary rows' content).
+    pub supply: EndSupply,
     /// Gap at the nodes at the held positions (m).
     pub h: Vec<f64>,
     /// Gap over `C` at the axial faces, `i·(n_z−1) + j` for face `j + ½`.
@@ -45,7 +47,7 @@ impl<'a> Problem<'a> {
         st: &'a Stencil,
         input: &'a FilmInput,
         p_cav: f64,
-        theta_top: f64,
+        supply: EndSupply,
         dt: Option<f64>,
         m_old: &'a [f64],
     ) -> Self {
@@ -78,7 +80,7 @@ impl<'a> Problem<'a> {
             st,
             input,
             p_cav,
-            theta_top,
+            supply,
             h: node_film(st, input),
             hf,
             cu: (0..m).map(|i| sc(i) * couette).collect(),
@@ -116,9 +118,9 @@ impl<'a> Problem<'a> {
     pub(super) fn theta(&self, pair: &Pair, i: usize, q: usize) -> f64 {
         let g = self.grid();
         if q == 0 {
-            self.theta_top
+            self.supply.crown.fraction(i)
         } else if q + 1 == g.n_z {
-            1.0
+            self.supply.skirt.fraction(i)
         } else {
             let k = g.node(i, q);
             1.0 - pair.r[k] / self.h[k]
@@ -384,7 +386,8 @@ impl<'a> Problem<'a> {
         let nz = g.n_z;
         let mut out = self.gap_after(v);
         for i in 0..g.n_half() {
-            out[g.node(i, 0)] *= self.theta_top;
+            out[g.node(i, 0)] *= self.supply.crown.fraction(i);
+            out[g.node(i, nz - 1)] *= self.supply.skirt.fraction(i);
             for j in 1..nz - 1 {
                 let k = g.node(i, j);
                 out[k] -= pair.r[k];
