@@ -189,3 +189,25 @@ def test_a_case_without_a_refrigerant_does_not_import_coolprop() -> None:
         "assert not any(m.startswith('CoolProp') for m in sys.modules), 'CoolProp imported'"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="cycle_map.py reads the skirt end's pressure from the field "
+    "operating.suction_pressure (114.8 kPa by default), not Case.suction_pressure; "
+    "remove this mark once it reads Case.suction_pressure",
+)
+def test_the_band_end_is_at_the_refrigerants_suction_pressure() -> None:
+    # R600a saturated at −23.3 °C: 62.9 kPa, far from the field's default 114.8 kPa.
+    case = Case().replace(
+        {
+            "operating.refrigerant": "R600a",
+            "operating.rating_point": "ashrae_lbp",
+            "numerics.n_theta": 12,
+            "numerics.n_z": 4,
+            "numerics.steps_per_cycle": 72,
+            "numerics.max_cycles": 3,
+        }
+    )
+    film = simulate(case).film_at(10)
+    assert film["pressure"][:, -1] == pytest.approx(case.suction_pressure, rel=1e-12)
