@@ -211,7 +211,11 @@ def stability_map(
         row: dict[str, Any] = {name: rec[name] for name in fields}
         row.update(_stability_columns(rec, result))
         if states is not None:
-            row.update(_states_columns(case.replace({f: rec[f] for f in fields}), states, jobs))
+            point = {
+                f: int(v) if isinstance(v, numbers.Integral) else float(v)
+                for f, v in ((f, rec[f]) for f in fields)
+            }
+            row.update(_states_columns(case.replace(point), states, jobs))
         for col in frame.columns:
             if col not in row:
                 row[col] = rec[col]
