@@ -92,6 +92,17 @@ def test_the_settled_baseline_given_by_the_refrigerant_is_todays() -> None:
     ("changes", "field", "rule"),
     [
         ({"operating.refrigerant": "R9999"}, "operating.refrigerant", "CoolProp"),
+        ({**LBP, "operating.refrigerant": "R32&R125"}, "operating.refrigerant", "mixture"),
+        (
+            {**LBP, "operating.refrigerant": "Water"},
+            "operating.evaporating_temperature",
+            "triple point",
+        ),
+        (
+            {**LBP, "operating.refrigerant": "CO2"},
+            "operating.condensing_temperature",
+            "critical point",
+        ),
         ({"operating.refrigerant": ""}, "operating.refrigerant", "name"),
         ({"operating.refrigerant": 134}, "operating.refrigerant", "name"),
         (

@@ -1389,7 +1389,22 @@ class Case:
                     o.viscosity_table, o.film_temperature, w, "oil.film_temperature"
                 )
             return dilution.Dilution(mass_fraction=w, viscosity=mu)
-        assert self.operating.refrigerant is not None
+        try:
+            return self._correlation(dilution)
+        except ValueError as err:  # CoolProp's, for a state its equation of state refuses
+            if isinstance(err, CaseError):
+                raise
+            raise CaseError(
+                "oil.dilution",
+                o.dilution,
+                f"CoolProp cannot give {self.operating.refrigerant}'s fugacity or liquid "
+                f"viscosity here ({err})",
+            ) from None
+
+    def _correlation(self, dilution: Any) -> Any:
+        """Flory–Huggins and Grunberg–Nissan (:func:`pistondyn.dilution.correlation`)."""
+        o = self.oil
+        assert self.operating.refrigerant is not None and o.temperature is not None
         assert o.flory_huggins_r is not None and o.flory_huggins_w0 is not None
         assert o.flory_huggins_w1 is not None and o.molar_mass is not None
         return dilution.correlation(

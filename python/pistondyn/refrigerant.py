@@ -71,6 +71,15 @@ def check_fluid_name(name: str, field: str = "operating.refrigerant") -> str:
         raise CaseError(
             field, name, "is not a fluid CoolProp knows (e.g. R134a, R600a, R290, R1234yf)"
         ) from None
+    try:
+        _limits(name)
+    except ValueError:
+        raise CaseError(
+            field,
+            name,
+            "is a fluid whose saturation line CoolProp does not give (a mixture such as "
+            "'R32&R125'?): give a pure or pseudo-pure fluid (R404A, R410A are)",
+        ) from None
     return name
 
 
