@@ -74,22 +74,27 @@ def calibration() -> float:
 
 
 def sequencing(runs: int) -> dict[str, object]:
-    """The settled baseline with and without sequencing on each grid: the best of ``runs``
-    wall times, the requested grid's cycles and the figures' relative differences."""
+    """The settled baseline with and without sequencing on each grid, interleaved: the
+    best of ``runs`` wall times each, the median ratio of the pairs, the requested grid's
+    cycles and the figures' relative differences."""
     out: dict[str, object] = {}
     settle_case(Case().replace({"numerics.n_theta": 8, "numerics.n_z": 4}))  # warm the import
     for nt, nz in SEQUENCED_GRIDS:
         case = Case().replace({"numerics.n_theta": nt, "numerics.n_z": nz})
         row: dict[str, object] = {}
         results = {}
-        for mode in ("auto", "off"):
-            best = float("inf")
-            for _ in range(runs):
+        # Interleaved, so that both see the same load; the best of each and the median of
+        # the pairs' ratios (the machine is shared, its speed drifts between runs).
+        walls: dict[str, list[float]] = {"auto": [], "off": []}
+        for _ in range(runs):
+            for mode in ("auto", "off"):
                 t0 = time.perf_counter()
                 r = settle_case(case, sequencing=mode)
-                best = min(best, time.perf_counter() - t0)
-            results[mode] = r
-            row[mode] = {"wall": best, "cycles": r.cycles, "converged": r.converged}
+                walls[mode].append(time.perf_counter() - t0)
+                results[mode] = r
+        for mode, r in results.items():
+            row[mode] = {"wall": min(walls[mode]), "cycles": r.cycles, "converged": r.converged}
+        row["pair_ratio"] = float(np.median(np.array(walls["off"]) / np.array(walls["auto"])))
         a, b = results["auto"], results["off"]
         assert a.start_state is not None and b.start_state is not None
         c = case.piston.clearance
@@ -174,7 +179,8 @@ def main() -> None:
             a, b, rel = row["auto"], row["off"], row["relative"]
             print(
                 f"  {grid}: {a['wall']:.3f} s ({a['cycles']} cycles) / {b['wall']:.3f} s "
-                f"({b['cycles']} cycles), {b['wall'] / a['wall']:.2f}x; start states "
+                f"({b['cycles']} cycles), {b['wall'] / a['wall']:.2f}x (pairs' median "
+                f"{row['pair_ratio']:.2f}x); start states "
                 f"{row['start_gap_over_c']:.1e} C apart; power {rel['friction_power']:+.1e}, "
                 f"leakage {rel['oil_leakage']:+.1e}, minimum film {rel['min_film']:+.1e}"
             )
