@@ -273,6 +273,10 @@ def test_film_solver_with_a_text_radius_is_a_type_error_that_says_what_it_needs(
         "verdict.py",
         "multistability.py",
         "parallel.py",
+        "refrigerant.py",
+        "dilution.py",
+        "thermal.py",
+        "envelope.py",
     ],
 )
 def test_every_raise_in_the_module_is_a_pistondyn_error(module: str) -> None:

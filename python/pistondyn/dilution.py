@@ -33,6 +33,7 @@ viscosities in Pa·s; fractions in kg/kg or mol/mol as named.
 
 from __future__ import annotations
 
+import bisect
 import itertools
 import math
 from collections.abc import Sequence
@@ -156,15 +157,14 @@ def _interpolate(
     for tt, pts in groups:
         if tt == t:  # on an isotherm: only it (its neighbours may span other pressures)
             return _on_isotherm(pts, a, field, value, what, log)
-    for (t0, p0), (t1, p1) in itertools.pairwise(groups):
-        if t0 < t < t1:
-            b0 = _on_isotherm(p0, a, field, value, what, log)
-            b1 = _on_isotherm(p1, a, field, value, what, log)
-            s = (t - t0) / (t1 - t0)
-            if log:
-                return math.exp(math.log(b0) + s * (math.log(b1) - math.log(b0)))
-            return b0 + s * (b1 - b0)
-    raise AssertionError("unreachable: t lies on or between the isotherms")  # pragma: no cover
+    k = bisect.bisect_left(temps, t)  # temps[k - 1] < t < temps[k]: t is on none of them
+    (t0, p0), (t1, p1) = groups[k - 1], groups[k]
+    b0 = _on_isotherm(p0, a, field, value, what, log)
+    b1 = _on_isotherm(p1, a, field, value, what, log)
+    s = (t - t0) / (t1 - t0)
+    if log:
+        return math.exp(math.log(b0) + s * (math.log(b1) - math.log(b0)))
+    return b0 + s * (b1 - b0)
 
 
 def table_solubility(rows: Rows, temperature: float, pressure: float) -> float:
