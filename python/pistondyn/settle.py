@@ -21,6 +21,10 @@ Methods (``docs/theory.md``):
   six, and whenever the solver is about to stop. Following the map (not Newton from the
   start) keeps the solver off saddles.
 
+A warm start (``warm=True``, what grid sequencing uses, :mod:`pistondyn.sequencing`) has
+rates already near the orbit's: its first cycle is the one the method continues from (the
+envelope's with its Jacobian), no cycle is spent letting the rates settle.
+
 Settled: the estimated distance ``|(J − I)⁻¹ d|`` is below ``tol·scale`` with a fresh ``J``,
 every multiplier inside the unit circle (``envelope``), confirmed by one plain cycle whose
 orbit repeats the last one to ``tol·scale``. Every map evaluation counts against
