@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pistondyn import Case, CaseError, simulate
 from pistondyn.kinematics import drive
@@ -222,3 +224,31 @@ def test_the_band_end_is_at_the_refrigerants_suction_pressure() -> None:
     )
     film = simulate(case).film_at(10)
     assert film["pressure"][:, -1] == pytest.approx(case.suction_pressure, rel=1e-12)
+
+
+TEMPERATURES = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.floats(min_value=-120.0, max_value=120.0),
+    st.sampled_from([-273.15, -200.0, -103.3, -26.07, 0.0, 101.06, 101.07, 400.0, 1e300]),
+)
+
+
+@given(evaporating=TEMPERATURES, condensing=TEMPERATURES, suction=TEMPERATURES)
+@settings(max_examples=200, deadline=None)
+def test_any_rating_temperatures_give_a_case_error_or_a_valid_point(
+    evaporating: float, condensing: float, suction: float
+) -> None:
+    changes = {
+        "operating.refrigerant": "R134a",
+        "operating.evaporating_temperature": evaporating,
+        "operating.condensing_temperature": condensing,
+        "operating.suction_temperature": suction,
+    }
+    try:
+        case = Case().replace(changes)
+    except CaseError as err:
+        assert err.field in changes, err.field
+        return
+    assert 1.0 <= case.suction_pressure < case.discharge_pressure <= 1e8
+    assert 1.0 <= case.polytropic_exponent <= 2.0
+    assert evaporating < condensing and evaporating < suction

@@ -869,7 +869,9 @@ class Operating(_Section):
             rating = refrigerant.RatingPoint(
                 *(float(getattr(self, name)) for name in _RATING_TEMPERATURES)
             )
-        point = refrigerant.operating_point(self.refrigerant, rating)
+        point = refrigerant.operating_point(
+            self.refrigerant, rating, heat_capacity=self.polytropic_exponent is None
+        )
         for name, p, t in (
             ("evaporating_temperature", point.suction_pressure, rating.evaporating_temperature),
             ("condensing_temperature", point.discharge_pressure, rating.condensing_temperature),

@@ -131,10 +131,13 @@ class OperatingPoint:
     """``c_p/c_v`` of the vapour at the suction state (-), the default polytropic exponent."""
 
 
-def operating_point(fluid: str, rating: RatingPoint) -> OperatingPoint:
+def operating_point(
+    fluid: str, rating: RatingPoint, *, heat_capacity: bool = True
+) -> OperatingPoint:
     """The suction and discharge pressures and the suction vapour's ``c_p/c_v`` of
     ``fluid`` at ``rating``. The suction state must be superheated vapour (return gas above
-    the evaporating temperature), and the condensing temperature above the evaporating."""
+    the evaporating temperature), and the condensing temperature above the evaporating.
+    ``heat_capacity=False``: ``c_p/c_v`` is not computed (nan; the exponent is given)."""
     if not rating.condensing_temperature > rating.evaporating_temperature:
         raise CaseError(
             "operating.condensing_temperature",
@@ -155,5 +158,21 @@ def operating_point(fluid: str, rating: RatingPoint) -> OperatingPoint:
     p_d = saturation_pressure(
         fluid, rating.condensing_temperature, "operating.condensing_temperature"
     )
-    gamma = heat_capacity_ratio(fluid, rating.suction_temperature, p_s)
+    if not heat_capacity:
+        return OperatingPoint(fluid, p_s, p_d, math.nan)
+    try:
+        gamma = heat_capacity_ratio(fluid, rating.suction_temperature, p_s)
+    except ValueError as err:  # CoolProp's: a state it cannot place (at saturation, say)
+        raise CaseError(
+            "operating.suction_temperature",
+            rating.suction_temperature,
+            f"gives a suction state where CoolProp has no vapour c_p/c_v ({err}); give a "
+            "larger superheat or operating.polytropic_exponent",
+        ) from None
+    if not math.isfinite(gamma):
+        raise CaseError(
+            "operating.suction_temperature",
+            rating.suction_temperature,
+            f"gives c_p/c_v = {gamma} at suction; give operating.polytropic_exponent",
+        )
     return OperatingPoint(fluid, p_s, p_d, gamma)
