@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pistondyn import Case, CaseError, simulate
 from pistondyn import dilution as d
@@ -251,3 +253,28 @@ def test_bad_dilution_inputs_name_the_field(
     with pytest.raises(CaseError, match=rule) as info:
         (TABLE if base == "table" else Case()).replace(changes)
     assert info.value.field == field
+
+
+@given(
+    sump=st.one_of(st.floats(-70.0, 210.0), st.sampled_from([-60.0, -26.1, 101.0, 200.0])),
+    film=st.one_of(st.none(), st.floats(-70.0, 210.0)),
+    interaction=st.floats(-60.0, 60.0),
+)
+@settings(max_examples=150, deadline=None)
+def test_any_sump_gives_a_case_error_or_a_finite_mixture(
+    sump: float, film: float | None, interaction: float
+) -> None:
+    changes = {
+        **DILUTED,
+        "oil.temperature": sump,
+        "oil.film_temperature": film,
+        "oil.viscosity_interaction": interaction,
+    }
+    try:
+        case = Case().replace(changes)
+    except CaseError as err:
+        assert err.field in changes, err.field
+        return
+    mix = case.dilution
+    assert 0.0 <= mix.mass_fraction < 1.0 and 0.0 <= mix.mole_fraction < 1.0
+    assert math.isfinite(case.viscosity) and case.viscosity > 0.0

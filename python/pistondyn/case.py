@@ -1392,7 +1392,7 @@ class Case:
                 )
             return dilution.Dilution(mass_fraction=w, viscosity=mu)
         try:
-            return self._correlation(dilution)
+            mix = self._correlation(dilution)
         except ValueError as err:  # CoolProp's, for a state its equation of state refuses
             if isinstance(err, CaseError):
                 raise
@@ -1402,6 +1402,15 @@ class Case:
                 f"CoolProp cannot give {self.operating.refrigerant}'s fugacity or liquid "
                 f"viscosity here ({err})",
             ) from None
+        lo, hi = _VISCOSITY.bounds  # type: ignore[misc]
+        if not lo <= mix.viscosity <= hi:
+            raise CaseError(
+                "oil.viscosity_interaction",
+                o.viscosity_interaction,
+                f"gives a mixture viscosity of {mix.viscosity:.4g} Pa·s, outside the "
+                f"viscosities a case may have ({_VISCOSITY.text} Pa·s)",
+            )
+        return mix
 
     def _correlation(self, dilution: Any) -> Any:
         """Flory–Huggins and Grunberg–Nissan (:func:`pistondyn.dilution.correlation`)."""
