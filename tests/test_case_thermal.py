@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pistondyn import Case, CaseError, simulate
 from pistondyn.case import EXPANSION
@@ -112,3 +114,28 @@ def test_the_thermal_example_and_round_trip(tmp_path: Path) -> None:
     text = case.to_toml(path)
     assert Case.from_toml(path) == case and Case.from_toml(path).to_toml() == text
     assert math.isclose(case.hot_clearance, 2.795e-6, abs_tol=1e-9)
+
+
+@given(
+    piston=st.floats(-60.0, 320.0),
+    bore=st.floats(-60.0, 320.0),
+    material=st.sampled_from(sorted(EXPANSION)),
+)
+@settings(max_examples=150, deadline=None)
+def test_any_temperatures_give_a_case_error_or_a_positive_gap(
+    piston: float, bore: float, material: str
+) -> None:
+    changes = {
+        "thermal.piston_material": material,
+        "thermal.bore_material": "cast_iron",
+        "thermal.piston_temperature": piston,
+        "thermal.bore_temperature": bore,
+    }
+    try:
+        case = Case().replace(changes)
+    except CaseError as err:
+        assert err.field in changes, err.field
+        return
+    assert case.hot_clearance > 0.0
+    profile = case.profile()
+    assert profile is not None or case.hot_clearance == case.piston.clearance
