@@ -883,6 +883,14 @@ class Operating(_Section):
                     f"gives {self.refrigerant}'s saturation pressure {p:.4g} Pa, outside the "
                     f"pressures a case may have ({_PRESSURE.text} Pa)",
                 )
+        if not point.discharge_pressure > point.suction_pressure:
+            raise CaseError(
+                "operating.condensing_temperature",
+                rating.condensing_temperature,
+                f"gives {self.refrigerant}'s saturation pressure {point.discharge_pressure:.6g} "
+                "Pa, not above the suction's: the condensing temperature must be above the "
+                "evaporating one by more than round-off",
+            )
         n = self.polytropic_exponent
         if n is None:
             n = point.heat_capacity_ratio
