@@ -107,11 +107,12 @@ its Jacobian to say where the saddle's stable manifold is (:func:`separatrix_off
 the baseline's trajectories the estimate is steady from 0.1 C in (farther it can be off
 by 0.03 C)."""
 
-SEPARATRIX_MARGIN = 0.02
+SEPARATRIX_MARGIN = 0.04
 """A coarse trajectory that passes a saddle's stable manifold nearer than this fraction
 of the clearance may be on the other side of it on the requested grid: not used. On the
-baseline the manifold moved by 0.004 C between 24×8/90 and 48×16/360 (measured along a
-line of starts, docs/performance.md); this is five times that."""
+baseline the manifold moved by 0.004 C and 0.011 C between 24×8/90 and 48×16/360, at the
+two places it was measured (bisecting the settled side along two lines of starts,
+docs/performance.md); this is 3.6 times the larger."""
 
 WARM_TOL_FRACTION = 0.25
 """The requested grid's settling from the coarse state stops at this fraction of
