@@ -95,23 +95,31 @@ def test_the_sequenced_baseline_lands_where_the_requested_grid_does(side: str) -
     assert one_more_cycle_repeats(seq) < TOL
 
 
-def test_a_start_between_the_grids_basin_boundaries_lands_where_the_requested_grid_does() -> None:
-    # Along the line from the centre to (−0.5, −0.3) C the baseline's side flips at
-    # 0.5444–0.5449 of the way on the coarse 24×8/90 and at 0.5508–0.5518 on 48×16/360
-    # (bisections of the settled side, measured; docs/performance.md). At 0.5476, the
-    # middle of the band between, the coarse phase alone would land on the anti-thrust
-    # node and the requested grid settles on the thrust side: the coarse trajectory passed
-    # the saddle's stable manifold too near, so the requested grid settles from the start.
-    t = 0.5476
-    case = Case().replace(
-        {"numerics.initial_e_top": -0.5 * t * C, "numerics.initial_e_bottom": -0.3 * t * C}
-    )
-    seed = coarse_orbit(case, (-0.5 * t * C, -0.3 * t * C, 0.0, 0.0))
+BETWEEN_THE_BOUNDARIES = {
+    # Along the line from the centre to (−0.5, −0.3) C the side flips at 0.5444–0.5449 of
+    # the way on the coarse 24×8/90 and at 0.5508–0.5518 on 48×16/360; along e_t = −0.45 C,
+    # e_b from −0.6 to +0.6 C, at 0.7256–0.7266 and 0.7520–0.7529 (bisections of the
+    # settled side, measured; docs/performance.md). Each start is the middle of the band
+    # between: (start, the coarse phase's side, the requested grid's side).
+    "centre to (-0.5, -0.3) C at 0.5476": ((-0.5 * 0.5476 * C, -0.3 * 0.5476 * C), -1, 1),
+    "e_t = -0.45 C at 0.739": ((-0.45 * C, (-0.6 + 1.2 * 0.739) * C), 1, -1),
+}
+
+
+@pytest.mark.parametrize("where", list(BETWEEN_THE_BOUNDARIES))
+def test_a_start_between_the_grids_basin_boundaries_lands_where_the_requested_grid_does(
+    where: str,
+) -> None:
+    # The coarse phase alone would land on the other node: its trajectory passed the
+    # saddle's stable manifold too near, so the requested grid settles from the start.
+    (e_t, e_b), coarse_side, own_side = BETWEEN_THE_BOUNDARIES[where]
+    case = Case().replace({"numerics.initial_e_top": e_t, "numerics.initial_e_bottom": e_b})
+    seed = coarse_orbit(case, (e_t, e_b, 0.0, 0.0))
     assert isinstance(seed, CoarseOrbit)
-    assert seed.state[0] < 0  # the coarse side: anti-thrust
-    assert seed.separatrix < SEPARATRIX_MARGIN * C  # achieved ~5e-4 C
+    assert np.sign(seed.state[0]) == coarse_side
+    assert seed.separatrix < SEPARATRIX_MARGIN * C  # achieved 5e-4 C and 3e-3 C
     seq, own = quiet(case, "auto"), quiet(case, "off")
-    assert own.start_state is not None and own.start_state[0] > 0  # the requested grid's
+    assert own.start_state is not None and np.sign(own.start_state[0]) == own_side
     assert_same_settled_state(seq, own, sensitivity=5.0)
     assert seq.start_state == own.start_state  # the same path: the unsequenced one
 
