@@ -31,7 +31,7 @@ def poiseuille_estimate(case: Case) -> float:
     phi = np.linspace(0.0, 2 * math.pi, 3601)[1:]
     d = drive(case, phi)
     p = case.piston
-    dp = d.cylinder_pressure - case.operating.suction_pressure
+    dp = d.cylinder_pressure - case.suction_pressure
     return float(
         np.mean(math.pi * p.radius * p.clearance**3 * dp / (6 * case.oil.viscosity * d.band_end))
     )

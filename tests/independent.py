@@ -106,7 +106,7 @@ def drive(case: Case) -> Drive:
     mo = motion(case.crank, case.operating.speed, phi)
     p_cyl = cylinder_pressure(case, phi)
     p = case.piston
-    p_s = case.operating.suction_pressure
+    p_s = case.suction_pressure
     gas = (p_cyl - p_s) * math.pi * p.radius**2
     return Drive(
         phi=phi,

@@ -98,7 +98,7 @@ def test_friction_power_matches_an_independent_shear_estimate(baseline: Result) 
     e = r.e_top[:, None] + (r.e_bottom - r.e_top)[:, None] * z / p.length
     inv_h = np.trapezoid(2 * math.pi / np.sqrt(p.clearance**2 - e**2), z, axis=1)
     couette = mu * r.velocity**2 * p.radius * inv_h
-    dp = r.cylinder_pressure - r.case.operating.suction_pressure
+    dp = r.cylinder_pressure - r.case.suction_pressure
     poiseuille = -math.pi * p.radius * p.clearance * dp * r.velocity
     estimate = float(np.mean(couette + poiseuille))
     # Achieved 6.8e-6 at 36×12 (1.1e-5 at 72×24); tolerance 1e-4.
@@ -377,7 +377,7 @@ def test_film_at_reruns_the_settled_cycle(baseline: Result) -> None:
         assert film["z"][-1] == pytest.approx(r.band_end[k], rel=1e-12)
         # The pressure is the cylinder's at the crown and the suction's at the band end.
         assert film["pressure"][:, 0] == pytest.approx(r.cylinder_pressure[k], rel=1e-12)
-        assert film["pressure"][:, -1] == pytest.approx(r.case.operating.suction_pressure)
+        assert film["pressure"][:, -1] == pytest.approx(r.case.suction_pressure)
     with pytest.raises(IndexError):
         r.film_at(len(r.crank_angle))
 

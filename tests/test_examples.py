@@ -53,6 +53,23 @@ EXPECTED = {
         "oil.viscosity_100c": 5.4,
         "oil.density": 860.0,
     },
+    "baseline_lbp.toml": {"operating.refrigerant": "R134a", "operating.rating_point": "ashrae_lbp"},
+    "baseline_thermal.toml": {
+        "thermal.piston_material": "cast_iron",
+        "thermal.bore_material": "cast_iron",
+        "thermal.piston_temperature": 85.0,
+        "thermal.bore_temperature": 75.0,
+    },
+    "baseline_lbp_diluted.toml": {
+        "oil.temperature": 60.0,
+        "oil.dilution": "flory_huggins",
+        "oil.flory_huggins_r": 10.41,
+        "oil.flory_huggins_w0": 938.0,
+        "oil.flory_huggins_w1": -176.0,
+        "oil.molar_mass": 0.69705,
+        "operating.refrigerant": "R134a",
+        "operating.rating_point": "ashrae_lbp",
+    },
 }
 
 
@@ -63,7 +80,7 @@ def test_other_files_change_only_what_they_are_for(name: str) -> None:
 
 def test_every_file_is_written_as_the_case_writes_it() -> None:
     files = sorted(EXAMPLES.glob("*.toml"))
-    assert len(files) == 16
+    assert len(files) == 20
     for path in files:
         assert path.read_text(encoding="utf-8") == Case.from_toml(path).to_toml(), path.name
         assert 'solver = "auto"' in path.read_text(encoding="utf-8"), path.name

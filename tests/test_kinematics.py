@@ -73,10 +73,9 @@ def test_ideal_valve_cycle_matches_design_numbers() -> None:
     case = Case()
     phi = np.radians(np.arange(0.0, 360.0, 0.01))
     p = cylinder_pressure(case, phi)
-    op = case.operating
     deg = np.degrees(phi)
-    suction_open = deg[np.argmax(p <= op.suction_pressure)]
-    discharge_open = deg[np.argmax((p >= op.discharge_pressure) & (deg > 180))]
+    suction_open = deg[np.argmax(p <= case.suction_pressure)]
+    discharge_open = deg[np.argmax((p >= case.discharge_pressure) & (deg > 180))]
     assert suction_open == pytest.approx(59.7, abs=0.2)
     assert discharge_open == pytest.approx(331.0, abs=0.5)
     d = drive(case, phi)
@@ -104,7 +103,7 @@ def test_polytropic_compression_law() -> None:
     v = case.operating.clearance_volume_ratio + s / stroke(c)
     p = cylinder_pressure(case, phi)
     # p V^n is constant along compression (before the discharge valve opens).
-    pv = p * v**case.operating.polytropic_exponent
+    pv = p * v**case.polytropic_exponent
     assert np.ptp(pv) < 1e-9 * pv[0]
 
 

@@ -100,7 +100,7 @@ def test_concentric_full_film_leaks_the_closed_form_couette_poiseuille_flow() ->
     p, d = case.piston, cmap.drive
     ecc = np.max(np.abs(np.r_[cycle.series["e_top"], cycle.series["e_bottom"]])) / p.clearance
     assert ecc < 0.02  # concentric: the (1 + 1.5 ε²) correction is below 1e-3
-    dp = d.cylinder_pressure - case.operating.suction_pressure
+    dp = d.cylinder_pressure - case.suction_pressure
     couette = math.pi * p.radius * p.clearance * d.motion.velocity
     poiseuille = math.pi * p.radius * p.clearance**3 * dp / (6 * case.oil.viscosity * d.band_end)
     # The kernel's end flows (relative to the bore) at every step, both ends: achieved

@@ -133,7 +133,7 @@ def test_the_case_reaches_the_kernel() -> None:
         sliding_speed=d.motion.velocity[:30],
         band_end=d.band_end[:30],
         p_top=d.cylinder_pressure[:30],
-        p_bottom=np.full(30, base.operating.suction_pressure),
+        p_bottom=np.full(30, base.suction_pressure),
         axial_force=d.axial_force[:30],
         tan_beta=d.motion.tan_beta[:30],
     )
