@@ -1,10 +1,17 @@
-"""The flow-frame conversion: the film's flows, relative to the bore, through the crown and
-the band's lower end relative to those moving ends (``docs/theory.md``, "Leakage"). Used for
-every model but ``jfo``, whose kernel returns the end-frame flows itself."""
+"""The flows through the band's ends in the frames of those moving ends (``docs/theory.md``,
+"Leakage").
+
+The kernel fills them for every model (its ``inflow`` and ``leakage`` series, converted in
+one place, ``loads::EndFlows``): :func:`end_frame_flows` reads them. :func:`oil_flows` is the
+former conversion in Python from the bore-frame flows, kept only while :mod:`pistondyn.outcome`
+still calls it; it uses the crank's exact displacement over a step where the kernel uses the
+speed at the step's end: the same cycle means to round-off (1.6e-14 relative on the 24×8
+baseline), per step within 2 % of the peak leakage."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 import numpy as np
 import numpy.typing as npt
@@ -14,14 +21,22 @@ from pistondyn.kinematics import Drive
 
 Array = npt.NDArray[np.float64]
 
-__all__ = ["oil_flows"]
+__all__ = ["end_frame_flows", "oil_flows"]
+
+
+def end_frame_flows(series: Mapping[str, Array]) -> tuple[Array, Array]:
+    """``(leakage, inflow)`` per step (m³/s) from the kernel's record ``series``
+    (``Stepper.run``): the flows out through the band's lower end and in through the crown,
+    relative to those ends."""
+    return np.asarray(series["leakage"]), np.asarray(series["inflow"])
 
 
 def oil_flows(
     case: Case, d: Drive, dt: float, flow_top: Array, flow_bottom: Array
 ) -> tuple[Array, Array]:
     """``(leakage, inflow)`` per step (m³/s): the flows through the band's lower end and
-    through the crown, relative to those ends (``docs/theory.md``, "Leakage").
+    through the crown, relative to those ends (``docs/theory.md``, "Leakage"), from the
+    bore-frame flows; superseded by :func:`end_frame_flows`.
 
     The stepper's flows are relative to the bore. The crown moves at ``U``, the band's
     lower end at ``U + dz1/dt`` (``U`` while the skirt is in the bore, 0 while it

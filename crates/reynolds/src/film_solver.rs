@@ -213,24 +213,15 @@ impl FilmSolver {
             face_force(&w.force_top, &p),
             face_force(&w.force_bottom, &p),
         );
-        let area = |z: f64| -> f64 {
-            (0..grid.n_half())
-                .map(|i| {
-                    grid.ring_weight(i)
-                        * input.radius
-                        * grid.dtheta()
-                        * input.film_cos(st.cos[i], st.cos2[i], z)
-                })
-                .sum()
-        };
-        let u = input.sliding_speed;
+        // One instant: the band's ends do not move on the piston.
+        let flows = loads::EndFlows::from_piston(input, &st, (q_top, q_bottom), (0.0, 0.0), dt);
         let loads = Loads {
             force,
             moment,
             friction_force,
             friction_moment,
-            flow_top: q_top + u * area(0.0),
-            flow_bottom: q_bottom + u * area(input.band_end),
+            flow_top: flows.bore.0,
+            flow_bottom: flows.bore.1,
             force_top: ft,
             force_bottom: fb,
         };

@@ -164,6 +164,90 @@ pub fn end_flows(input: &FilmInput, stencil: &Stencil, p: &[f64]) -> (f64, f64) 
     (top, bottom)
 }
 
+/// The gap's cross-section at `z` around the ring (m²): `Σ_i w_i R Δθ h(θ_i, z)`, the ring
+/// rule of the load integrals (`2πR (C + δ(z))` to round-off: the `cos θ`, `cos 2θ` terms
+/// sum to zero).
+pub fn cross_section(input: &FilmInput, stencil: &Stencil, z: f64) -> f64 {
+    let g = stencil.grid;
+    (0..g.n_half())
+        .map(|i| {
+            g.ring_weight(i)
+                * input.radius
+                * g.dtheta()
+                * input.film_cos(stencil.cos[i], stencil.cos2[i], z)
+        })
+        .sum()
+}
+
+/// The flows through the band's two ends in every frame (m³/s, `+z`; docs/theory.md,
+/// "Leakage"), converted in one place for every model.
+///
+/// The crown moves with the piston, so the flow relative to the crown is the flow relative
+/// to the piston; relative to the bore it adds the gap's cross-section times the piston's
+/// speed `U`. The band's lower end moves relative to the piston too when the skirt
+/// protrudes from the bore (`z1` changes): the oil that end's own motion takes into the
+/// band (`moved`) is subtracted from the flow out relative to the piston.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EndFlows {
+    /// Relative to the bore, at the crown and at the band's lower end.
+    pub bore: (f64, f64),
+    /// Relative to the piston, at the crown and at the band's lower end.
+    pub piston: (f64, f64),
+    /// Into the band at the crown, relative to the crown.
+    pub inflow: f64,
+    /// Out of the band at its lower end, relative to that end.
+    pub leakage: f64,
+}
+
+impl EndFlows {
+    /// From the flows relative to the piston `piston` and the oil `moved` into the band
+    /// across its ends by the ends' motion relative to the piston over `dt` (m³, `> 0` in;
+    /// `(0, 0)` for ends at rest on the piston, and for the steady film, `dt = None`).
+    pub fn from_piston(
+        input: &FilmInput,
+        stencil: &Stencil,
+        piston: (f64, f64),
+        moved: (f64, f64),
+        dt: Option<f64>,
+    ) -> Self {
+        let u = input.sliding_speed;
+        let bore = (
+            piston.0 + u * cross_section(input, stencil, 0.0),
+            piston.1 + u * cross_section(input, stencil, input.band_end),
+        );
+        Self::frames(bore, piston, moved, dt)
+    }
+
+    /// As `from_piston`, from the flows relative to the bore.
+    pub fn from_bore(
+        input: &FilmInput,
+        stencil: &Stencil,
+        bore: (f64, f64),
+        moved: (f64, f64),
+        dt: Option<f64>,
+    ) -> Self {
+        let u = input.sliding_speed;
+        let piston = (
+            bore.0 - u * cross_section(input, stencil, 0.0),
+            bore.1 - u * cross_section(input, stencil, input.band_end),
+        );
+        Self::frames(bore, piston, moved, dt)
+    }
+
+    fn frames(bore: (f64, f64), piston: (f64, f64), moved: (f64, f64), dt: Option<f64>) -> Self {
+        let (inflow, leakage) = match dt {
+            Some(dt) => (piston.0 + moved.0 / dt, piston.1 - moved.1 / dt),
+            None => piston,
+        };
+        Self {
+            bore,
+            piston,
+            inflow,
+            leakage,
+        }
+    }
+}
+
 /// Integrates the loads of half-ring node field `p` (Pa) and the end flows of `p_flow`.
 pub fn integrate(input: &FilmInput, stencil: &Stencil, p: &[f64], p_flow: &[f64]) -> Loads {
     let w = LoadWeights::new(stencil, input);

@@ -422,3 +422,48 @@ fn jfo_converges_at_a_dead_centre() {
         }
     }
 }
+
+/// Every model's record has the flows in the frames of the band's ends: for the straight,
+/// round skirt the gap's cross-section is `A = 2πRC` whatever the eccentricity, the crown
+/// moves with the piston (`inflow = Q(0) − A U`) and the band's lower end at `U + Δz1/Δt`
+/// (`leakage = Q(z1) − A (U + Δz1/Δt)`), `Δz1` from the last step's band (0 on the first).
+/// (`jfo` takes its flows at the first and last interior faces, which the remap onto the
+/// new band moves too; its balance is checked in tests/jfo.rs.)
+#[test]
+fn inflow_and_leakage_are_in_the_frames_of_the_ends_for_every_model() {
+    let p = piston();
+    let area = 2.0 * std::f64::consts::PI * p.radius * p.clearance;
+    for cav in [Cavitation::None, Cavitation::Gumbel, Cavitation::Reynolds] {
+        let mut st = Stepper::new(p, Grid::new(24, 8).unwrap(), cav).unwrap();
+        st.set_state(tilted(&p)).unwrap();
+        let mut z0: Option<f64> = None;
+        for (k, (band_end, u)) in [(22e-3, 2.0), (21e-3, 1.5), (20.5e-3, -1.0), (22e-3, 2.5)]
+            .into_iter()
+            .enumerate()
+        {
+            let s = StepInput {
+                crank_angle: k as f64,
+                sliding_speed: u,
+                band_end,
+                ..compression_step()
+            };
+            let out = st.step(&s).unwrap();
+            let dz = z0.map_or(0.0, |z| band_end - z);
+            let inflow = out.flow_top - area * u;
+            let leakage = out.flow_bottom - area * (u + dz / s.dt);
+            // Round-off of A's ring sum and of the subtractions: 1e-12 of the Couette flow.
+            let tol = 1e-12 * area * u.abs().max(dz.abs() / s.dt);
+            assert!(
+                (out.inflow - inflow).abs() < tol,
+                "{cav:?} {k}: {} vs {inflow}",
+                out.inflow
+            );
+            assert!(
+                (out.leakage - leakage).abs() < tol,
+                "{cav:?} {k}: {} vs {leakage}",
+                out.leakage
+            );
+            z0 = Some(band_end);
+        }
+    }
+}

@@ -154,12 +154,13 @@ pub struct StepOutput {
     /// Flows relative to the bore at the crown and the band's end (m³/s, `+z`).
     pub flow_top: f64,
     pub flow_bottom: f64,
-    /// `jfo` only (NaN otherwise): inflow at the crown relative to the crown and outflow at
-    /// the band's end relative to that end, the conservative face fluxes plus the oil the
-    /// moving end carries (m³/s); the oil in the band's interior cells after the step (m³);
-    /// the step's oil balance `ΔV/Δt − inflow + leakage` (m³/s).
+    /// Every model (`loads::EndFlows`): inflow at the crown relative to the crown and
+    /// outflow at the band's end relative to that end, the oil the moving end carries
+    /// included (m³/s; `jfo`: from the conservative face fluxes).
     pub inflow: f64,
     pub leakage: f64,
+    /// `jfo` only (NaN otherwise): the oil in the band's interior cells after the step
+    /// (m³); the step's oil balance `ΔV/Δt − inflow + leakage` (m³/s).
     pub oil_volume: f64,
     pub mass_residual: f64,
     /// `jfo`: the largest violation of the complementarity conditions the step accepted

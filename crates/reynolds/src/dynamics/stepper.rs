@@ -21,7 +21,7 @@ use crate::contact::{Asperity, ContactLoads};
 use crate::error::{all_finite, finite, invalid, positive, pressure, Error, Result, Value};
 use crate::film::{FilmInput, Profile};
 use crate::grid::Grid;
-use crate::loads::{self, LoadWeights};
+use crate::loads::{self, EndFlows, LoadWeights};
 use crate::solve::{self, linear_parts, BandLu, Factor, Interrupt, Method};
 use nalgebra::{Matrix2, Vector2};
 
@@ -57,6 +57,9 @@ pub struct Stepper {
     content: Option<Content>,
     /// Factorisation of the mass-conserving system (made on first use).
     lu: Option<BandLu>,
+    /// The band's lower end in the last step (the superposed models' record of its motion;
+    /// the `jfo` content carries its own band).
+    band_end_before: Option<f64>,
     /// Whether to track the tangent of the steps, and the tangent since `set_state`.
     tracking: bool,
     tangent: Option<[[f64; 4]; 4]>,
@@ -169,8 +172,8 @@ impl Coupling for MotionCoupling<'_> {
 struct Outcome {
     /// `[F_h, M_h, F_f, M_f]` (N, N·m).
     loads: [f64; 4],
-    /// Flows relative to the bore at the crown and the band's end (m³/s, `+z`).
-    flows: (f64, f64),
+    /// The flows through the band's ends, in every frame.
+    flows: EndFlows,
     /// The pressure the loads were integrated from (half ring, Pa).
     pressure: Vec<f64>,
     /// Cavitated (or clamped, or held) nodes.
@@ -182,10 +185,6 @@ struct Outcome {
 /// The oil balance of a mass-conserving step. SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct OilBalance {
-    /// Into the band at the crown, relative to the crown (m³/s).
-    inflow: f64,
-    /// Out of the band at its lower end, relative to that end (m³/s), remap included.
-    leakage: f64,
     /// Oil in the band's interior cells after the step (m³).
     volume: f64,
     /// `ΔV/Δt − inflow + leakage` (m³/s): zero to round-off.
@@ -235,6 +234,7 @@ impl Stepper {
             held: vec![false; grid.half_nodes()],
             content: None,
             lu: None,
+            band_end_before: None,
             tracking: false,
             tangent: None,
             last: None,
@@ -640,7 +640,13 @@ impl Stepper {
         let mut solved = film.clone();
         (solved.de_top, solved.de_bottom) = (v[0], v[1]);
         let p_flow = model.flow_field(&p, &p_load, self.model.gumbel_flows);
-        let flows = loads::end_flows(&solved, st, p_flow);
+        // The lower end's motion on the piston over the step took the gap's full
+        // cross-section of oil into the band (out of it when the band shrinks).
+        let moved = self.band_end_before.map_or(0.0, |z0| {
+            loads::cross_section(film, st, film.band_end) * (film.band_end - z0)
+        });
+        let bore = loads::end_flows(&solved, st, p_flow);
+        let flows = EndFlows::from_bore(film, st, bore, (0.0, moved), Some(s.dt));
         let outcome = Outcome {
             loads: w.apply(&p_load),
             flows,
@@ -804,22 +810,14 @@ impl Stepper {
         let (q_top, q_bottom) = prob.flows(&pair);
         let m_new = prob.content_after(&pair, v);
         let v_new = jfo::volume(g, film.radius, film.band_end, &m_new);
-        let inflow = q_top + moved.top / s.dt;
-        let leakage = q_bottom - moved.bottom / s.dt;
-        let residual = (v_new - v_old) / s.dt - inflow + leakage;
-        // Relative to the bore: add the gap area times the piston's speed at each end.
-        let area = |z: f64| -> f64 {
-            (0..g.n_half())
-                .map(|i| {
-                    g.ring_weight(i)
-                        * film.radius
-                        * g.dtheta()
-                        * film.film_cos(st.cos[i], st.cos2[i], z)
-                })
-                .sum()
-        };
-        let u = film.sliding_speed;
-        let flows = (q_top + u * area(0.0), q_bottom + u * area(film.band_end));
+        let flows = EndFlows::from_piston(
+            film,
+            st,
+            (q_top, q_bottom),
+            (moved.top, moved.bottom),
+            Some(s.dt),
+        );
+        let residual = (v_new - v_old) / s.dt - flows.inflow + flows.leakage;
         let flags = prob.cavitated(&pair);
         let pressure = prob.pressure(&pair);
         content.m = m_new;
@@ -831,8 +829,6 @@ impl Stepper {
             pressure,
             flags,
             oil: Some(OilBalance {
-                inflow,
-                leakage,
                 volume: v_new,
                 residual,
                 violation: solved.violation,
@@ -867,7 +863,7 @@ impl Stepper {
         factorizations: usize,
     ) -> Result<StepOutput> {
         let ld = outcome.loads;
-        let (flow_top, flow_bottom) = outcome.flows;
+        let (flow_top, flow_bottom) = outcome.flows.bore;
         let r = motion.residual(v, ld);
         let tx = motion.side_force(ld[2]);
         let c = contact.as_array();
@@ -909,6 +905,7 @@ impl Stepper {
             });
         }
         self.state = new;
+        self.band_end_before = Some(film.band_end);
         let mut solved = film.clone();
         (solved.de_top, solved.de_bottom) = (v[0], v[1]);
         self.last = Some(LastFilm {
@@ -934,8 +931,8 @@ impl Stepper {
             boundary_friction_moment: c[3],
             flow_top,
             flow_bottom,
-            inflow: oil.map_or(nan, |o| o.inflow),
-            leakage: oil.map_or(nan, |o| o.leakage),
+            inflow: outcome.flows.inflow,
+            leakage: outcome.flows.leakage,
             oil_volume: oil.map_or(nan, |o| o.volume),
             mass_residual: oil.map_or(nan, |o| o.residual),
             cavitation_violation: oil.map_or(0.0, |o| o.violation.max(0.0)),
