@@ -970,6 +970,15 @@ class Numerics(_Section):
         "cycle; 'jfo' always uses 'differences') or forward 'differences' (two more cycles)",
         one_of("tangent", "differences"),
     )
+    sequencing: Literal["auto", "off"] = spec(
+        "auto",
+        "-",
+        "settle a coarse discretisation (24×8 nodes, 90 steps) from the start first and "
+        "finish on this grid from its settled state: 'auto' (where it applies and leads to "
+        "this grid's own settled state, else this grid from the start) or 'off' (this grid "
+        "from the start only)",
+        one_of("auto", "off"),
+    )
     check_multistability: bool = spec(
         False,
         "-",

@@ -134,8 +134,7 @@ def settle_case(
     only."""
     t0 = time.perf_counter()
     n = case.numerics
-    # Until case.py declares numerics.sequencing, a case without the field is "auto".
-    mode = sequencing if sequencing is not None else getattr(n, "sequencing", "auto")
+    mode = sequencing if sequencing is not None else n.sequencing
     if mode not in ("auto", "off"):
         raise CaseError("sequencing", mode, "must be 'auto' or 'off'")
     cmap = CaseMap(case)
