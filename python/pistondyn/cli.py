@@ -1,5 +1,5 @@
-"""The ``pistondyn`` command: ``run``, ``sweep``, ``paper``, ``states``, ``stability`` and
-``optimize``.
+"""The ``pistondyn`` command: ``run``, ``sweep``, ``map``, ``paper``, ``states``,
+``stability`` and ``optimize``.
 
 Exit status: 0 on success, 1 on a physical or numerical failure (wall contact,
 non-convergence, an orbit that did not settle), 2 on bad input (case file, option, an
@@ -336,6 +336,89 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     return 0 if len(ok) == len(frame) else 1
 
 
+def temperature_list(option: str, text: str) -> list[float]:
+    """``"-30,-23.3,-10"`` as temperatures (°C): finite numbers, each once."""
+    items = [t.strip() for t in text.split(",")]
+    if not text.strip() or any(not t for t in items):
+        raise UsageError(
+            f"{option} {text!r}: expected temperatures in °C separated by commas, e.g. "
+            f"{option}=-30,-23.3,-10 (with '=' when the first is negative)"
+        )
+    out: list[float] = []
+    for t in items:
+        try:
+            v = float(t)
+        except ValueError:
+            raise UsageError(f"{option} {text!r}: {t!r} is not a temperature (°C)") from None
+        if not math.isfinite(v):
+            raise UsageError(f"{option} {text!r}: {t!r} must be a finite temperature (°C)")
+        if v in out:
+            raise UsageError(f"{option} {text!r}: {t} °C is given twice; give each once")
+        out.append(v)
+    return out
+
+
+MAP_SHOWN = (
+    units.FRICTION_POWER,
+    units.OIL_LEAKAGE,
+    units.OIL_LEAKAGE_MASS,
+    units.MIN_FILM,
+    units.BY_NAME["indicated_power"],
+    units.BY_NAME["friction_share"],
+)
+"""The figures ``pistondyn map`` prints per point (the CSV has every summary column)."""
+
+
+def cmd_map(args: argparse.Namespace) -> int:
+    from pistondyn.envelope import CONDENSING, EVAPORATING, envelope_figure, rating_map
+    from pistondyn.sweep import _write_atomic as write_atomic
+
+    evaporating = temperature_list("--evaporating", args.evaporating)
+    condensing = temperature_list("--condensing", args.condensing)
+    case = _load_case(args.case)
+    if case.operating.refrigerant is None:
+        raise UsageError(
+            f"{args.case}: no operating.refrigerant; a map is a refrigerant's envelope. Add "
+            'under [operating] refrigerant = "R134a" (a CoolProp fluid name) and '
+            'rating_point = "ashrae_lbp" (or the return gas, suction_temperature = 32.2 °C), '
+            "and leave suction_pressure and discharge_pressure unset: the map takes the "
+            "pressures at saturation"
+        )
+    if not any(c > e for e in evaporating for c in condensing):
+        raise UsageError(
+            f"--condensing {args.condensing!r}: no temperature above an evaporating one "
+            f"(--evaporating {args.evaporating!r}); a point needs condensing > evaporating"
+        )
+    out = writable_dir(args.out)
+    client = workers(args)
+
+    def progress(done: int, total: int, rec: dict[str, Any]) -> None:
+        vals = ", ".join(f"{k}={v}" for k, v in rec["values"].items())
+        print(f"[{done}/{total}] {vals}: {rec['status']} — {_record_text(rec)}", file=sys.stderr)
+
+    try:
+        frame = rating_map(
+            case, evaporating, condensing, jobs=args.jobs, out=out, client=client,
+            progress=progress,
+        )  # fmt: skip
+    finally:
+        if client is not None:
+            client.close()
+    write_atomic(out / "envelope.csv", lambda p: frame.to_csv(p, index=False))
+    fig = envelope_figure(frame, case.operating.refrigerant)
+    write_atomic(out / "envelope.png", lambda p: fig.savefig(p, dpi=110, format="png"))
+    shown = frame[[EVAPORATING, CONDENSING, "status"]].rename(
+        columns={EVAPORATING: "evaporating_C", CONDENSING: "condensing_C"}
+    )
+    shown["suction_kPa"] = frame["suction_pressure_Pa"] * 1e-3
+    shown["discharge_kPa"] = frame["discharge_pressure_Pa"] * 1e-3
+    for q in MAP_SHOWN:
+        shown[q.key] = frame[q.key]
+    print(shown.to_string(index=False, float_format=lambda v: f"{v:.6g}", na_rep="—"))
+    print(f"wrote {out / 'envelope.csv'}, {out / 'envelope.png'} (the points in {out / 'cases'})")
+    return 0 if bool((frame["status"] == "ok").all()) else 1
+
+
 def cmd_paper(args: argparse.Namespace) -> int:
     from pistondyn.paper import reproduce
 
@@ -567,6 +650,33 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--dask", metavar="ADDRESS", help="run on a Dask cluster, e.g. tcp://host:8786")
     sw.add_argument("--out", default="out/sweep", help="output folder (default: out/sweep/)")
     sw.set_defaults(func=cmd_sweep, interrupted=SWEEP_INTERRUPTED)
+
+    mp = sub.add_parser(
+        "map",
+        help="a refrigerant case over evaporating × condensing temperatures: friction power "
+        "and minimum film over the envelope (resumable)",
+    )
+    mp.add_argument("case", help="case file (TOML) with operating.refrigerant")
+    mp.add_argument(
+        "--evaporating",
+        required=True,
+        metavar="T1,T2,...",
+        help="evaporating temperatures (°C); with '=' when the first is negative: "
+        "--evaporating=-30,-23.3,-10",
+    )
+    mp.add_argument(
+        "--condensing",
+        required=True,
+        metavar="T1,T2,...",
+        help="condensing temperatures (°C), e.g. --condensing=45,54.4,65; only the points "
+        "with condensing above evaporating are run",
+    )
+    mp.add_argument(
+        "--jobs", type=int, default=None, help="local worker processes (default: all cores)"
+    )
+    mp.add_argument("--dask", metavar="ADDRESS", help="run on a Dask cluster, e.g. tcp://host:8786")
+    mp.add_argument("--out", default="out/map", help="output folder (default: out/map/; resumable)")
+    mp.set_defaults(func=cmd_map, interrupted=SWEEP_INTERRUPTED)
 
     pa = sub.add_parser("paper", help="reproduce the paper's Table 2 and Figs. 2-9 into report.md")
     pa.add_argument(

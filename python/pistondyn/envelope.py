@@ -20,7 +20,7 @@ from matplotlib.figure import Figure
 from pistondyn import units
 from pistondyn.case import Case
 from pistondyn.errors import CaseError
-from pistondyn.sweep import sweep
+from pistondyn.sweep import Progress, sweep
 
 __all__ = ["envelope_figure", "rating_map"]
 
@@ -47,13 +47,16 @@ def rating_map(
     condensing: Sequence[float],
     *,
     jobs: int | None = None,
+    client: Any = None,
     out: str | Path | None = None,
+    progress: Progress | None = None,
 ) -> pd.DataFrame:
     """Run ``case`` (with ``operating.refrigerant``) at every evaporating × condensing
     temperature (°C) with a condensing above the evaporating; the suction (return-gas)
     temperature is the case's (or its rating point's). Returns the sweep's frame, one row
     per point run, with the saturation pressures added (``suction_pressure_Pa``,
-    ``discharge_pressure_Pa``). ``jobs`` and ``out`` are :func:`~pistondyn.sweep.sweep`'s."""
+    ``discharge_pressure_Pa``). ``jobs``, ``client``, ``out`` and ``progress`` are
+    :func:`~pistondyn.sweep.sweep`'s."""
     op = case.operating
     if op.refrigerant is None:
         raise CaseError("operating.refrigerant", None, "is needed: the envelope is a refrigerant's")
@@ -75,7 +78,7 @@ def rating_map(
     if not pairs:
         raise CaseError("condensing", cond, "must hold a temperature above an evaporating one")
     vary = {EVAPORATING: [e for e, _ in pairs], CONDENSING: [c for _, c in pairs]}
-    frame = sweep(case, vary, jobs=jobs, zip=True, out=out)
+    frame = sweep(case, vary, jobs=jobs, client=client, zip=True, out=out, progress=progress)
     points = [case.replace({EVAPORATING: e, CONDENSING: c}) for e, c in pairs]
     by_point = {(e, c): p for (e, c), p in zip(pairs, points, strict=True)}
     rows = [by_point[(e, c)] for e, c in zip(frame[EVAPORATING], frame[CONDENSING], strict=True)]
