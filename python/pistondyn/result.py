@@ -135,6 +135,11 @@ class Summary:
     friction."""
     oil_leakage: float
     """Cycle mean flow out through the band's lower end, relative to that end (m³/s)."""
+    oil_leakage_mass: float
+    """:attr:`oil_leakage` as a mass rate (kg/s): times the oil's density at the film's
+    temperature (:func:`film_density`, the ``ρ`` of the film's ``μ = ρ ν``); nan when the
+    case gives no density (``oil.density`` unset, or a diluted film, whose mixture density
+    the case does not know)."""
     min_film: float
     """Minimum film thickness over the cycle (m)."""
     min_film_angle: float
@@ -394,6 +399,18 @@ def compare_verdicts(
     )
 
 
+def film_density(case: Case) -> float | None:
+    """The film's density (kg/m³) where the case gives it: ``oil.density``, which the case
+    takes at the film's temperature (its viscosity is ``ρ ν(T_film)``, :attr:`Case.viscosity`).
+    ``None`` without ``oil.density`` and with ``oil.dilution``: the mixture's density is not
+    the oil's (refrigerant liquid is denser) and the case has no data for it, so no mass
+    rate is guessed."""
+    o = case.oil
+    if o.density is None or o.dilution != "none":
+        return None
+    return float(o.density)
+
+
 def indicated_power(r: Result) -> float:
     """``−f ∮ p dV`` (W) over the result's steps, which cover one revolution evenly: the
     trapezoid rule, closed periodically, with the cylinder volume ``π R² (c·stroke + s)``.
@@ -589,9 +606,11 @@ class Result:
         kinetic = np.nan_to_num(self.lateral_kinetic_energy, nan=0.0)
         j = int(np.argmax(kinetic))
         indicated = indicated_power(self)
+        rho = film_density(self.case)
         self.summary = Summary(
             friction_power=float(np.mean(self.friction_power)),
             oil_leakage=q_out,
+            oil_leakage_mass=math.nan if rho is None else q_out * rho,
             min_film=h_min,
             min_film_angle=float(self.crank_angle[k]),
             max_eccentricity_ratio=ecc,
@@ -653,6 +672,18 @@ class Result:
         own = self._own_status()
         assert own in ("ok", "not_settled", "drifting")
         return own  # type: ignore[return-value]
+
+    @property
+    def mu_max(self) -> float:
+        """``|μ|max``: the largest modulus of the cycle map's multipliers at the settled
+        orbit (dimensionless; < 1: stable). nan when the orbit did not settle on its own
+        grid, or without finite multipliers (no Jacobian)."""
+        if not self.converged:
+            return math.nan
+        mods = [abs(complex(m)) for m in self.multipliers]
+        if not all(math.isfinite(m) for m in mods):
+            return math.nan
+        return max(mods)
 
     @property
     def content_periodicity(self) -> float:

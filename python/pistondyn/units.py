@@ -3,7 +3,7 @@ engineering scale of a case field's values.
 
 Everything pistondyn computes is SI. What a user reads (the CLI's summary, ``summary.json``,
 ``sweep.csv``, the paper report, the trend plots) shows some quantities in the units a
-compressor designer uses — leakage in cm³/h, film thickness in µm — and takes the factor
+compressor designer uses — leakage in cm³/h and g/h, film thickness in µm — and takes the factor
 from :data:`SUMMARY`, the one table of them.
 """
 
@@ -65,6 +65,8 @@ SUMMARY: tuple[Quantity, ...] = (
              "friction_power_W"),
     Quantity("oil_leakage", "oil leakage", "m³/s", "cm³/h", 1e6 * 3600.0, "oil_leakage_m3_s",
              "oil_leakage_cm3_h"),
+    Quantity("oil_leakage_mass", "oil leakage (mass)", "kg/s", "g/h", 1e3 * 3600.0,
+             "oil_leakage_mass_kg_s", "oil_leakage_mass_g_h", optional=True),
     Quantity("min_film", "minimum film", "m", "µm", 1e6, "min_film_m", "min_film_um"),
     Quantity("min_film_angle", "minimum film at crank angle", "rad", "°", 180.0 / math.pi,
              "min_film_angle_rad", "min_film_angle_deg", digits=1),
@@ -128,6 +130,7 @@ BY_NAME: dict[str, Quantity] = {q.name: q for q in SUMMARY}
 
 FRICTION_POWER = BY_NAME["friction_power"]
 OIL_LEAKAGE = BY_NAME["oil_leakage"]
+OIL_LEAKAGE_MASS = BY_NAME["oil_leakage_mass"]
 MIN_FILM = BY_NAME["min_film"]
 MIN_FILM_ANGLE = BY_NAME["min_film_angle"]
 
