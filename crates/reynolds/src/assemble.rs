@@ -37,13 +37,32 @@ pub struct Stencil {
     pub cos: Vec<f64>,
     /// `cos 2θ_i` per half-ring column.
     pub cos2: Vec<f64>,
+    /// The Couette coefficient `6 μ U R/C² Δθ` of the wedge source (row scale apart; the
+    /// mass-conserving film's flux factor too).
+    pub couette: f64,
+    /// The squeeze coefficient `12 μ R²/C³ Δθ Δz̄` (the mass-conserving film's storage
+    /// factor is this over `Δt`).
+    pub squeeze: f64,
     /// Axial node spacing (m).
     pub dz: f64,
     /// Axial node spacing over the radius, `Δz̄ = Δz/R`.
     pub dzb: f64,
 }
 
+/// The row scale of half-ring column `i`: half its ring weight (the symmetry columns 0
+/// and π are half cells), which keeps `K` symmetric.
+#[inline]
+fn row_scale(grid: Grid, i: usize) -> f64 {
+    0.5 * grid.ring_weight(i)
+}
+
 impl Stencil {
+    /// The row scale of half-ring column `i` (see `an`).
+    #[inline]
+    pub fn row_scale(&self, i: usize) -> f64 {
+        row_scale(self.grid, i)
+    }
+
     /// Builds the stencil for `input` on `grid`. `input` must have been validated.
     pub fn new(grid: Grid, input: &FilmInput) -> Self {
         let (m, nz) = (grid.n_half(), grid.n_z);
@@ -68,7 +87,7 @@ impl Stencil {
             .collect();
         let d2 = prof.ovality / c;
         let cos2 = |t: f64| (2.0 * t).cos();
-        let scale = |i: usize| 0.5 * grid.ring_weight(i);
+        let scale = |i: usize| row_scale(grid, i);
 
         let mut ae = vec![0.0; m * nz];
         let mut an = vec![0.0; m * (nz - 1)];
@@ -126,6 +145,8 @@ impl Stencil {
             diag,
             cos2: (0..m).map(|i| cos2(grid.theta(i))).collect(),
             cos,
+            couette,
+            squeeze,
             dz,
             dzb,
         }
@@ -192,7 +213,7 @@ impl Stencil {
         let (c, l) = (input.clearance, input.piston_length);
         let dth = g.dtheta();
         let (dz, dzb) = (self.dz, self.dzb);
-        let scale = |i: usize| 0.5 * g.ring_weight(i);
+        let scale = |i: usize| row_scale(g, i);
         let couette = 6.0 * input.viscosity * input.sliding_speed * input.radius / (c * c) * dth;
         let hbar = |cos_t: f64, cos_2t: f64, z: f64| input.film_cos(cos_t, cos_2t, z) / c;
         // ∂a/∂e over φ_w: a_E between (i, j) and (i + 1, j) at node (i, j); a_N between

@@ -10,6 +10,7 @@
 //! composite modulus a user gives, `E′` with `2/E′ = (1−ν₁²)/E₁ + (1−ν₂²)/E₂`, is `2 E*`.
 
 use crate::error::{invalid, positive, Error, Result, Value};
+use crate::loads::{arc, trapezoid};
 
 /// The law `F(λ)` of the asperity pressure `p_c = K E* F(λ)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -175,13 +176,13 @@ impl Asperity {
     pub fn loads(&self, input: &crate::FilmInput, st: &crate::assemble::Stencil) -> ContactLoads {
         let g = st.grid;
         let nz = g.n_z;
-        let (r, dth, dz) = (input.radius, g.dtheta(), st.dz);
+        let (r, dz) = (input.radius, st.dz);
         let mut out = ContactLoads::default();
         let onset = self.onset();
         let tau = self.shear_factor(input.sliding_speed);
         for i in 0..g.n_half() {
             let (cos, cos2) = (st.cos[i], st.cos2[i]);
-            let ring = g.ring_weight(i) * r * dth;
+            let ring = arc(g, r, i);
             let (mut f, mut m, mut a) = (0.0, 0.0, 0.0);
             for j in 0..nz {
                 let z = j as f64 * dz;
@@ -191,7 +192,7 @@ impl Asperity {
                 }
                 let pc = self.pressure(h);
                 out.peak_pressure = out.peak_pressure.max(pc);
-                let w = if j == 0 || j == nz - 1 { 0.5 * dz } else { dz } * pc;
+                let w = trapezoid(g, dz, j) * pc;
                 a += w;
                 f += w;
                 m += w * (z - input.pin_z);
@@ -217,7 +218,7 @@ impl Asperity {
     ) -> [f64; 4] {
         let g = st.grid;
         let nz = g.n_z;
-        let (r, dth, dz) = (input.radius, g.dtheta(), st.dz);
+        let (r, dz) = (input.radius, st.dz);
         let l = input.piston_length;
         let shape = |z: f64| if w == 0 { 1.0 - z / l } else { z / l };
         let onset = self.onset();
@@ -226,7 +227,7 @@ impl Asperity {
         let mut out = [0.0; 4];
         for i in 0..g.n_half() {
             let (cos, cos2) = (st.cos[i], st.cos2[i]);
-            let ring = g.ring_weight(i) * r * dth;
+            let ring = arc(g, r, i);
             let (mut f, mut m, mut a) = (0.0, 0.0, 0.0);
             for j in 0..nz {
                 let z = j as f64 * dz;
@@ -240,7 +241,7 @@ impl Asperity {
                     AsperityModel::Gaussian => self.pressure_slope(h),
                 };
                 let dpc = slope * (-shape(z) * cos);
-                let wz = if j == 0 || j == nz - 1 { 0.5 * dz } else { dz } * dpc;
+                let wz = trapezoid(g, dz, j) * dpc;
                 a += wz;
                 f += wz;
                 m += wz * (z - input.pin_z);

@@ -10,6 +10,26 @@
 
 use crate::assemble::Stencil;
 use crate::film::FilmInput;
+use crate::grid::Grid;
+
+/// The ring rule of every band integral (the rectangle rule in `θ`, spectrally accurate on
+/// the periodic ring): the arc of half-ring column `i`, `w_i R Δθ` (m; `w_i` counts the
+/// mirrored column).
+#[inline]
+pub fn arc(g: Grid, radius: f64, i: usize) -> f64 {
+    g.ring_weight(i) * radius * g.dtheta()
+}
+
+/// The trapezoid rule in `z`: the length of node row `j` of a band of node spacing `dz`
+/// (m; half a cell at the two ends).
+#[inline]
+pub fn trapezoid(g: Grid, dz: f64, j: usize) -> f64 {
+    if j == 0 || j == g.n_z - 1 {
+        0.5 * dz
+    } else {
+        dz
+    }
+}
 
 /// Integrated film quantities. SI units; signs as docs/theory.md.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -52,7 +72,7 @@ impl LoadWeights {
         let g = st.grid;
         let nz = g.n_z;
         let n = g.half_nodes();
-        let (r, dth, dz) = (input.radius, g.dtheta(), st.dz);
+        let (r, dz) = (input.radius, st.dz);
         let l = input.piston_length;
         let mu_u = input.viscosity * input.sliding_speed;
         let mut w = Self {
@@ -67,11 +87,11 @@ impl LoadWeights {
         };
         for i in 0..g.n_half() {
             let (cos, cos2) = (st.cos[i], st.cos2[i]);
-            let ring = g.ring_weight(i) * r * dth;
+            let ring = arc(g, r, i);
             let h_face = |j: usize| input.film_cos(cos, cos2, (j as f64 + 0.5) * dz);
             for j in 0..nz {
                 let k = g.node(i, j);
-                let wz = if j == 0 || j == nz - 1 { 0.5 * dz } else { dz };
+                let wz = trapezoid(g, dz, j);
                 let z = j as f64 * dz;
                 w.force[k] = -cos * ring * wz;
                 w.moment[k] = w.force[k] * (z - input.pin_z);
@@ -170,12 +190,7 @@ pub fn end_flows(input: &FilmInput, stencil: &Stencil, p: &[f64]) -> (f64, f64) 
 pub fn cross_section(input: &FilmInput, stencil: &Stencil, z: f64) -> f64 {
     let g = stencil.grid;
     (0..g.n_half())
-        .map(|i| {
-            g.ring_weight(i)
-                * input.radius
-                * g.dtheta()
-                * input.film_cos(stencil.cos[i], stencil.cos2[i], z)
-        })
+        .map(|i| arc(g, input.radius, i) * input.film_cos(stencil.cos[i], stencil.cos2[i], z))
         .sum()
 }
 
@@ -287,14 +302,14 @@ impl LoadWeights {
     pub fn position_derivative(st: &Stencil, input: &FilmInput, p: &[f64], w: usize) -> [f64; 4] {
         let g = st.grid;
         let nz = g.n_z;
-        let (r, dth, dz) = (input.radius, g.dtheta(), st.dz);
+        let (r, dz) = (input.radius, st.dz);
         let l = input.piston_length;
         let mu_u = input.viscosity * input.sliding_speed;
         let shape = |z: f64| if w == 0 { 1.0 - z / l } else { z / l };
         let (mut ff, mut fm) = (0.0, 0.0);
         for i in 0..g.n_half() {
             let (cos, cos2) = (st.cos[i], st.cos2[i]);
-            let ring = g.ring_weight(i) * r * dth;
+            let ring = arc(g, r, i);
             let mut col = 0.0;
             for j in 0..nz - 1 {
                 let zf = (j as f64 + 0.5) * dz;

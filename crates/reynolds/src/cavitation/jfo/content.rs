@@ -7,6 +7,7 @@ use crate::assemble::Stencil;
 use crate::error::{invalid, Result};
 use crate::film::FilmInput;
 use crate::grid::Grid;
+use crate::loads::arc;
 
 /// The oil content carried from step to step: content heights `m = θ h` (m) on the
 /// half-ring nodes of the band `[0, band_end]` and the last steps' solutions.
@@ -113,7 +114,7 @@ pub fn remap(st: &Stencil, input: &FilmInput, content: &mut Content, jfo: &Jfo) 
         return Remap::default();
     }
     let (dz_o, dz_n) = (z_old / (nz - 1) as f64, z_new / (nz - 1) as f64);
-    let ring = |i: usize| g.ring_weight(i) * input.radius * g.dtheta();
+    let ring = |i: usize| arc(g, input.radius, i);
     // Pieces of the old band: (from, to, content height, label 0 top / 1 interior / 2 bottom).
     let mut out = Remap::default();
     let mut m_new = vec![0.0; g.half_nodes()];
@@ -203,7 +204,7 @@ pub fn volume(g: Grid, radius: f64, band_end: f64, m: &[f64]) -> f64 {
         for j in 1..g.n_z - 1 {
             col += m[g.node(i, j)];
         }
-        v += g.ring_weight(i) * radius * g.dtheta() * dz * col;
+        v += arc(g, radius, i) * dz * col;
     }
     v
 }

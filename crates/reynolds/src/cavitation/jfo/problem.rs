@@ -5,7 +5,7 @@ use super::content::node_film;
 use crate::assemble::Stencil;
 use crate::film::FilmInput;
 use crate::grid::Grid;
-use crate::loads::LoadWeights;
+use crate::loads::{arc, LoadWeights};
 use crate::supply::EndSupply;
 
 /// The unknowns of a mass-conserving solve at every half-ring node: the gauge pressure
@@ -53,9 +53,8 @@ impl<'a> Problem<'a> {
     ) -> Self {
         let g = st.grid;
         let (m, nz) = (g.n_half(), g.n_z);
-        let (r, c, mu) = (input.radius, input.clearance, input.viscosity);
-        let dth = g.dtheta();
-        let sc = |i: usize| 0.5 * g.ring_weight(i);
+        let (c, mu) = (input.clearance, input.viscosity);
+        let sc = |i: usize| st.row_scale(i);
         let mut hf = vec![0.0; m * (nz - 1)];
         for i in 0..m {
             for j in 0..nz - 1 {
@@ -63,10 +62,9 @@ impl<'a> Problem<'a> {
                     input.film_cos(st.cos[i], st.cos2[i], (j as f64 + 0.5) * st.dz) / c;
             }
         }
-        let couette = 6.0 * mu * input.sliding_speed * r / (c * c) * dth;
-        let storage = dt.map_or(0.0, |dt| {
-            12.0 * mu * r * r / (c * c * c) * dth * st.dzb / dt
-        });
+        // The stencil's Couette and squeeze coefficients: storage is the squeeze over Δt.
+        let couette = st.couette;
+        let storage = dt.map_or(0.0, |dt| st.squeeze / dt);
         // Pressure scale: the end pressures over the cavity, the wedge's own pressure, at
         // least a hundredth of the absolute pressures (both ends may sit at the cavity).
         let wedge = 6.0 * mu * input.sliding_speed.abs() * input.band_end / (c * c);
@@ -330,7 +328,7 @@ impl<'a> Problem<'a> {
     pub(super) fn shear(&self, i: usize, face: usize) -> (f64, f64) {
         let g = self.grid();
         let r = self.input.radius;
-        let ring = g.ring_weight(i) * r * g.dtheta();
+        let ring = arc(g, r, i);
         let mu_u = self.input.viscosity * self.input.sliding_speed;
         let tau = -mu_u / (self.input.clearance * self.hf[i * (g.n_z - 1) + face]);
         let a = ring * self.st.dz * tau;
