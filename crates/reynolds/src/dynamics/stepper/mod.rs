@@ -1,0 +1,381 @@
+//! The secondary-dynamics stepper (docs/theory.md, "Time stepping").
+//!
+//! Per crank step the positions `e^n` are held and the new velocities `v = ė^{n+1}` are the
+//! unknowns. The film is factorised once at `e^n`; its pressure is linear in `v`,
+//! `p = base + v_t·top + v_b·bottom` (three solves of one factorisation), so the equations of
+//! motion are solved by Newton on `v` without further film solves:
+//! - `none`: the residual is linear in `v`, one Newton step is exact;
+//! - `gumbel`: the clamp `max(p, p_g)` makes it piecewise linear: semi-smooth Newton on the
+//!   clamp mask, exact once the mask stops changing;
+//! - `reynolds`: for a fixed set of held (cavitated) nodes the film is linear again; the set
+//!   is updated from the complementarity conditions at the new `v` and the step repeated
+//!   until it is consistent (usually at once: it is warm-started from the previous step).
+//!
+//! Then `e^{n+1} = e^n + v Δt`. Implicit in the stiff squeeze damping, explicit in position.
+//!
+//! One file per concept: here the `Stepper` (state, inputs, one step, runs); `motion` (the
+//! equations of motion), `superposed` (the held-set iteration and Newton on the velocities
+//! of `none`/`gumbel`/`reynolds`), `mass_conserving` (the `jfo` step), `tangent` (the
+//! tangent of the steps), `record` (the record of a step). The film's response to the
+//! velocities is `cavitation::response`.
+
+use super::piston::{Model, PistonParams, State, StepInput, StepOutput};
+use crate::assemble::Stencil;
+use crate::cavitation::jfo::{self, Content, Coupling, Problem};
+use crate::cavitation::{self, Cavitation, Response, Scheme, Superposed};
+use crate::contact::{Asperity, ContactLoads};
+use crate::error::{all_finite, finite, invalid, positive, pressure, Error, Result, Value};
+use crate::film::{FilmInput, Profile};
+use crate::grid::Grid;
+use crate::loads::{self, EndFlows, LoadWeights};
+use crate::solve::{self, linear_parts, BandLu, Factor, Interrupt, Method};
+use nalgebra::{Matrix2, Vector2};
+
+mod mass_conserving;
+mod motion;
+mod record;
+mod superposed;
+mod tangent;
+
+use motion::{Motion, MotionCoupling};
+use record::{OilBalance, Outcome};
+
+/// The film solved in the last step: its input (positions held at the step's start,
+/// velocities of the step) and the pressure the loads were integrated from.
+#[derive(Debug, Clone)]
+pub struct LastFilm {
+    pub input: FilmInput,
+    /// Half-ring node field (Pa, absolute); `Grid::mirror` gives the full ring.
+    pub pressure: Vec<f64>,
+}
+
+const IDENTITY4: [[f64; 4]; 4] = [
+    [1.0, 0.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0, 0.0],
+    [0.0, 0.0, 1.0, 0.0],
+    [0.0, 0.0, 0.0, 1.0],
+];
+
+/// Advances the piston over crank steps.
+#[derive(Debug)]
+pub struct Stepper {
+    params: PistonParams,
+    grid: Grid,
+    model: Model,
+    profile: Profile,
+    asperity: Option<Asperity>,
+    factor: Factor,
+    state: State,
+    /// Held nodes of the `reynolds` model, carried from step to step.
+    held: Vec<bool>,
+    /// Oil content of the `jfo` model, carried from step to step (`None`: flooded).
+    content: Option<Content>,
+    /// Factorisation of the mass-conserving system (made on first use).
+    lu: Option<BandLu>,
+    /// The band's lower end in the last step (the superposed models' record of its motion;
+    /// the `jfo` content carries its own band).
+    band_end_before: Option<f64>,
+    /// Whether to track the tangent of the steps, and the tangent since `set_state`.
+    tracking: bool,
+    tangent: Option<[[f64; 4]; 4]>,
+    last: Option<LastFilm>,
+    /// Cap on Newton (mask) iterations per step.
+    pub max_newton: usize,
+    /// Relative tolerance on the velocity update.
+    pub tol: f64,
+}
+
+impl Stepper {
+    /// A film thinner than this fraction of the clearance after a step is wall contact: the
+    /// squeeze film's resistance grows as `h⁻³`, so without asperities a piston pressed
+    /// into the wall creeps toward `h = 0` without reaching it (films of 1e-21 m were seen);
+    /// below 1e-4 C (0.4 nm at 4 µm) the continuum film has no meaning.
+    pub const WALL: f64 = 1e-4;
+
+    /// A stepper with the default model for `cavitation` and the `Auto` factorisation.
+    pub fn new(params: PistonParams, grid: Grid, cavitation: Cavitation) -> Result<Self> {
+        Self::with_model(params, grid, Model::new(cavitation), Method::Auto)
+    }
+
+    /// A stepper with a model and a factorisation (`Auto`, `Banded` or `Direct`; SOR is
+    /// not offered in the dynamics: the superposition needs a factorisation).
+    pub fn with_model(
+        params: PistonParams,
+        grid: Grid,
+        model: Model,
+        method: Method,
+    ) -> Result<Self> {
+        params.validate()?;
+        model.jfo.validate()?;
+        model.cavitation.check_supply(&model.jfo.supply)?;
+        if let Method::Sor(_) = method {
+            return Err(invalid(
+                "solver",
+                Value::Name("sor".into()),
+                "must be 'auto', 'banded' or 'direct' for the dynamics",
+            ));
+        }
+        Ok(Self {
+            params,
+            grid,
+            model,
+            profile: Profile::default(),
+            asperity: None,
+            factor: Factor::new(grid, method)?,
+            state: State::default(),
+            held: vec![false; grid.half_nodes()],
+            content: None,
+            lu: None,
+            band_end_before: None,
+            tracking: false,
+            tangent: None,
+            last: None,
+            max_newton: 60,
+            tol: 1e-10,
+        })
+    }
+
+    pub fn params(&self) -> PistonParams {
+        self.params
+    }
+
+    pub fn grid(&self) -> Grid {
+        self.grid
+    }
+
+    pub fn model(&self) -> Model {
+        self.model
+    }
+
+    pub fn cavitation(&self) -> Cavitation {
+        self.model.cavitation
+    }
+
+    /// The factorisation in use (`Banded` or `Direct`).
+    pub fn method(&self) -> Method {
+        self.factor.method()
+    }
+
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    /// Sets the skirt's profile (default: straight and round).
+    pub fn set_profile(&mut self, profile: Profile) -> Result<()> {
+        profile.validate(self.params.length)?;
+        self.profile = profile;
+        Ok(())
+    }
+
+    pub fn profile(&self) -> &Profile {
+        &self.profile
+    }
+
+    /// Sets the asperity contact model (`None`: a vanishing film is contact at once).
+    pub fn set_asperity(&mut self, asperity: Option<Asperity>) -> Result<()> {
+        if let Some(a) = &asperity {
+            a.validate()?;
+        }
+        self.asperity = asperity;
+        Ok(())
+    }
+
+    pub fn asperity(&self) -> Option<Asperity> {
+        self.asperity
+    }
+
+    /// The film solved in the last successful step, if any.
+    pub fn last_film(&self) -> Option<&LastFilm> {
+        self.last.as_ref()
+    }
+
+    /// The film of the piston at positions `s` over the band `band_end`, at rest with zero
+    /// end pressures (the one place a `FilmInput` is built from the piston).
+    fn film_at(&self, s: &State, band_end: f64) -> FilmInput {
+        let pp = self.params;
+        FilmInput {
+            radius: pp.radius,
+            clearance: pp.clearance,
+            viscosity: pp.viscosity,
+            piston_length: pp.length,
+            band_end,
+            pin_z: pp.pin_z,
+            e_top: s.e_top,
+            e_bottom: s.e_bottom,
+            de_top: 0.0,
+            de_bottom: 0.0,
+            sliding_speed: 0.0,
+            p_top: 0.0,
+            p_bottom: 0.0,
+            profile: self.profile.clone(),
+        }
+    }
+
+    /// The `jfo` oil fractions `θ` at the current positions (half-ring node field) and the
+    /// band they live on; `None` before the first `jfo` step (the band is then flooded).
+    pub fn content(&self) -> Option<(Vec<f64>, f64)> {
+        let c = self.content.as_ref()?;
+        let film = self.film_at(&self.state, c.band_end);
+        let st = Stencil::new(self.grid, &film);
+        Some((c.fractions(&st, &film), c.band_end))
+    }
+
+    /// Sets the `jfo` oil fractions (half-ring node field, in `[0, 1]`) on the band
+    /// `band_end` at the current positions.
+    pub fn set_content(&mut self, theta: &[f64], band_end: f64) -> Result<()> {
+        positive("band_end", band_end)?;
+        if band_end > self.params.length * (1.0 + 1e-12) {
+            return Err(invalid(
+                "band_end",
+                band_end,
+                "must be <= the piston length",
+            ));
+        }
+        let film = self.film_at(&self.state, band_end);
+        let st = Stencil::new(self.grid, &film);
+        self.content = Some(Content::from_fractions(&st, &film, theta)?);
+        Ok(())
+    }
+
+    /// Floods the band again (`θ = 1`) at the next step.
+    pub fn reset_content(&mut self) {
+        self.content = None;
+    }
+
+    /// Sets the state; the positions must leave a film on the whole piston. A `jfo`
+    /// content keeps each node's oil fraction at the new positions.
+    pub fn set_state(&mut self, s: State) -> Result<()> {
+        finite("e_top", s.e_top)?;
+        finite("e_bottom", s.e_bottom)?;
+        finite("v_top", s.v_top)?;
+        finite("v_bottom", s.v_bottom)?;
+        let c = self.params.clearance;
+        for (name, e) in [("e_top", s.e_top), ("e_bottom", s.e_bottom)] {
+            if e.abs() >= c {
+                return Err(invalid(name, e, &format!("|e| must be < clearance = {c}")));
+            }
+        }
+        if let Some(mut c) = self.content.take() {
+            let (old, new) = (
+                self.film_at(&self.state, c.band_end),
+                self.film_at(&s, c.band_end),
+            );
+            if new.validate().is_ok() {
+                c.rescale(&Stencil::new(self.grid, &old), &old, &new);
+                // A jump: no extrapolation of the warm start across it.
+                c.previous = None;
+                self.content = Some(c);
+            }
+        }
+        self.state = s;
+        self.held.iter_mut().for_each(|h| *h = false);
+        self.last = None;
+        self.tangent = self.tracking.then_some(IDENTITY4);
+        Ok(())
+    }
+
+    fn check_input(&self, s: &StepInput) -> Result<()> {
+        finite("crank_angle", s.crank_angle)?;
+        positive("dt", s.dt)?;
+        finite("sliding_speed", s.sliding_speed)?;
+        positive("band_end", s.band_end)?;
+        pressure("p_top", s.p_top)?;
+        pressure("p_bottom", s.p_bottom)?;
+        finite("axial_force", s.axial_force)?;
+        finite("tan_beta", s.tan_beta)?;
+        if s.band_end > self.params.length * (1.0 + 1e-12) {
+            return Err(invalid(
+                "band_end",
+                s.band_end,
+                "must be <= the piston length",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The film at the held positions of the step's start; wall contact located at the
+    /// step's crank angle.
+    fn held_film(&self, s: &StepInput) -> Result<FilmInput> {
+        let mut film = self.film_at(&self.state, s.band_end.min(self.params.length));
+        film.sliding_speed = s.sliding_speed;
+        film.p_top = s.p_top;
+        film.p_bottom = s.p_bottom;
+        film.validate().map_err(|e| e.at(s.crank_angle))?;
+        Ok(film)
+    }
+
+    /// Newton on the velocities for one set of linear parts, with a backtracking line
+    /// search (for `gumbel` the residual is piecewise linear in `v`, and a plain
+    /// semi-smooth Newton can cycle between masks). Returns `v` and the iterations used.
+    /// Advances one crank step. A failed step leaves the stepper as it was (state and
+    /// `jfo` content).
+    pub fn step(&mut self, s: &StepInput) -> Result<StepOutput> {
+        let before = self.content.clone();
+        let out = self.try_step(s);
+        if out.is_err() {
+            self.content = before;
+        }
+        out
+    }
+
+    fn try_step(&mut self, s: &StepInput) -> Result<StepOutput> {
+        self.check_input(s)?;
+        let film = self.held_film(s)?;
+        let st = Stencil::new(self.grid, &film);
+        let w = LoadWeights::new(&st, &film);
+        all_finite("the film equation's coefficients", &st.diag)
+            .map_err(|e| e.at(s.crank_angle))?;
+        // Contact at the held positions: constants of the step.
+        let contact = self
+            .asperity
+            .map(|a| a.loads(&film, &st))
+            .unwrap_or_default();
+        let motion = Motion::new(
+            &self.params,
+            &self.model,
+            &self.state,
+            s,
+            contact.as_array(),
+        );
+        let v0 = [self.state.v_top, self.state.v_bottom];
+        let (v, outcome, newton, factorizations) = match self.model.cavitation.scheme() {
+            Scheme::MassConserving => self.film_jfo(s, &film, &st, &w, &motion, v0)?,
+            Scheme::Superposed(model) => {
+                self.film_superposed(model, s, &film, &st, &w, &motion, v0)?
+            }
+        };
+        all_finite("the piston velocity", &v).map_err(|e| e.at(s.crank_angle))?;
+        self.record(
+            s,
+            &film,
+            &st,
+            &motion,
+            &contact,
+            outcome,
+            v,
+            newton,
+            factorizations,
+        )
+    }
+
+    /// Advances over all `inputs` in order; stops at the first failure.
+    pub fn run(&mut self, inputs: &[StepInput]) -> Result<Vec<StepOutput>> {
+        self.run_with(inputs, &solve::never)
+    }
+
+    /// As `run`, polling `interrupted` between steps.
+    pub fn run_with(
+        &mut self,
+        inputs: &[StepInput],
+        interrupted: &Interrupt<'_>,
+    ) -> Result<Vec<StepOutput>> {
+        let mut out = Vec::with_capacity(inputs.len());
+        for s in inputs {
+            if interrupted() {
+                return Err(Error::Interrupted);
+            }
+            out.push(self.step(s)?);
+        }
+        Ok(out)
+    }
+}
