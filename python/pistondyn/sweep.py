@@ -81,12 +81,15 @@ SUMMARY_COLUMNS = (
     "converged",
     "stable",
     "multistable",
+    "mu_max",
     *DRIFT_COLUMNS,
     "contact",
     "plausibility",
     "error",
 )
-"""The columns of a sweep's rows after the varied fields (then ``key``)."""
+"""The columns of a sweep's rows after the varied fields (then ``key``). ``mu_max`` is
+:attr:`Result.mu_max` (``|μ|max`` of the cycle map's multipliers; empty where the orbit did
+not settle or the case failed), so a stability study need not read each stored result."""
 
 
 def _check_vary(vary: Mapping[str, Any]) -> dict[str, list[Any]]:
@@ -217,6 +220,7 @@ def _record(case: Case, changes: Mapping[str, Any], status: str, outcome: Result
             stable=outcome.stable,
             # Empty unless the case asks for the check (numerics.check_multistability).
             multistable="" if s.multistable is None else s.multistable,
+            mu_max=outcome.mu_max,  # nan (JSON null) where it did not settle
             contact=s.contact_text() if s.contact_ranges else "",
             plausibility="; ".join(s.plausibility),
             error=outcome.message if outcome.status in ("drifting", "grid_dependent") else "",
@@ -247,6 +251,10 @@ def _valid(rec: Any, key: str) -> str:
             v = rec.get(c)
             if not (isinstance(v, int | float) or (q.optional and v is None and c in rec)):
                 return f"no {c}"
+    # Absent from a record of an older pistondyn, which also lacks a figure above.
+    mu = rec.get("mu_max", "")
+    if not (mu is None or (isinstance(mu, int | float) and not isinstance(mu, bool))):
+        return "no mu_max"
     return ""
 
 
