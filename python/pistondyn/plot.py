@@ -154,7 +154,7 @@ def pressure_figure(r: Result) -> Figure:
     ax = fig.add_subplot()
     ax.plot(_deg(r), r.cylinder_pressure / 1e3, label="cylinder pressure")
     ax.axhline(
-        r.case.operating.suction_pressure / 1e3,
+        r.case.suction_pressure / 1e3,
         color="k",
         lw=0.8,
         ls=":",
@@ -224,7 +224,7 @@ def film_maps_figure(r: Result, k: int | None = None, angle_deg: float | None = 
         ref = np.full_like(z, r.case.cavity_pressure / 1e3)
         ref_label = "pressure above the cavity pressure (kPa)"
     else:
-        p_top, p_bottom = r.cylinder_pressure[k] / 1e3, r.case.operating.suction_pressure / 1e3
+        p_top, p_bottom = r.cylinder_pressure[k] / 1e3, r.case.suction_pressure / 1e3
         ref = p_top + (p_bottom - p_top) * z / z[-1]
         ref_label = "pressure above the gas line (kPa)"
     panels = 3 if content is None else 4
