@@ -1,7 +1,7 @@
 """Wall time of one film solve from Python (the bindings' overhead included).
 
 Usage: ``python benchmarks/bench_film.py`` (after ``make build``). Prints one line per grid,
-method and cavitation model: the median of repeated solves in microseconds.
+solver and cavitation model: the median of repeated solves in microseconds.
 """
 
 from __future__ import annotations
@@ -44,13 +44,14 @@ def median_us(solver: FilmSolver, repeats: int) -> tuple[float, int]:
 
 
 def main() -> None:
-    print(f"{'grid':>8} {'method':>7} {'cavitation':>10} {'median µs':>10} {'iterations':>10}")
+    print(f"{'grid':>8} {'solver':>7} {'cavitation':>10} {'median µs':>10} {'iterations':>10}")
     for nt, nz in [(72, 24), (144, 48)]:
-        for method in ["direct", "banded", "sor"]:
+        for solver in ["direct", "banded", "sor"]:
             for cav in ["none", "gumbel", "reynolds"]:
-                repeats = 5 if method == "sor" else 200
-                us, its = median_us(FilmSolver(nt, nz, cav, method), repeats)  # type: ignore[arg-type]
-                print(f"{nt:>4}x{nz:<3} {method:>7} {cav:>10} {us:10.1f} {its:10d}")
+                repeats = 5 if solver == "sor" else 200
+                fs = FilmSolver(nt, nz, cav, solver=solver)  # type: ignore[arg-type]
+                us, its = median_us(fs, repeats)
+                print(f"{nt:>4}x{nz:<3} {solver:>7} {cav:>10} {us:10.1f} {its:10d}")
 
 
 if __name__ == "__main__":

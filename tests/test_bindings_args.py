@@ -51,9 +51,14 @@ def test_a_very_slow_case_runs_past_the_velocity_newton() -> None:
 
 
 def test_jfo_with_sor_is_refused_at_construction() -> None:
-    with pytest.raises(pd.CaseError, match="method = 'sor': is not offered for 'jfo'") as info:
-        _core.FilmSolver(cavitation="jfo", method="sor")
-    assert info.value.field == "method" and info.value.value == "sor"
+    with pytest.raises(pd.CaseError, match="solver = 'sor': is not offered for 'jfo'") as info:
+        _core.FilmSolver(cavitation="jfo", solver="sor")
+    assert info.value.field == "solver" and info.value.value == "sor"
+    # The band LU always runs: 'direct' would be ignored, so it is refused too, and what
+    # is reported is what runs.
+    with pytest.raises(pd.CaseError, match="solver = 'direct': is not offered for 'jfo'"):
+        _core.FilmSolver(cavitation="jfo", solver="direct")
+    assert _core.FilmSolver(cavitation="jfo").solver == "banded"
 
 
 def test_the_classes_document_themselves() -> None:
@@ -82,3 +87,9 @@ def test_a_starved_end_needs_the_mass_conserving_film(name: str) -> None:
     assert info.value.field == name
     with pytest.raises(pd.CaseError, match=r"must lie in \[0, 1\]"):
         _core.FilmSolver(24, 8, "jfo").solve(**FILM, **{name: 1.5})
+
+
+def test_a_cavity_pressure_the_gas_line_would_ignore_is_refused() -> None:
+    with pytest.raises(pd.CaseError, match=r"cavity_pressure.*cavitation_threshold") as info:
+        _core.FilmSolver(24, 8, "gumbel").solve(**FILM, cavity_pressure=0.9e5)
+    assert info.value.field == "cavity_pressure"

@@ -70,7 +70,10 @@ def test_sor_agrees_with_direct(busy: dict[str, float], cavitation: str) -> None
 
 def test_solver_properties_and_repr() -> None:
     s = FilmSolver(36, 12, "gumbel", "sor")
-    assert (s.n_theta, s.n_z, s.cavitation, s.method) == (36, 12, "gumbel", "sor")
+    assert (s.n_theta, s.n_z, s.cavitation, s.solver) == (36, 12, "gumbel", "sor")
+    # One default cavitation model everywhere: the film solver's is the stepper's and the
+    # case's.
+    assert FilmSolver().cavitation == "gumbel"
     assert "FilmSolver(n_theta=36" in repr(s)
     assert "force=" in repr(s.solve(**film_inputs()))
 
@@ -93,9 +96,9 @@ def test_sor_non_convergence_raises(busy: dict[str, float]) -> None:
         ({"n_theta": -4}, "n_theta = -4"),
         ({"n_z": 3}, "n_z = 3: must be >= 4"),
         ({"cavitation": "elrod"}, "cavitation = 'elrod': must be one of"),
-        ({"method": "lu"}, "method = 'lu': must be one of"),
-        ({"method": "sor", "omega": 2.0}, "omega = 2: must lie in"),
-        ({"method": "sor", "tol": 0.0}, "tol = 0: must lie in"),
+        ({"solver": "lu"}, "solver = 'lu': must be one of"),
+        ({"solver": "sor", "omega": 2.0}, "omega = 2: must lie in"),
+        ({"solver": "sor", "tol": 0.0}, "tol = 0: must lie in"),
     ],
 )
 def test_bad_solver_options(kwargs: dict[str, object], match: str) -> None:

@@ -123,7 +123,7 @@ def test_content_round_trip_and_errors() -> None:
     with pytest.raises(pistondyn.CaseError, match="skirt_fraction"):
         stepper(case, cavitation="jfo", skirt_fraction=-0.5)
     # The other models' ends are full: a starved end is refused, not ignored.
-    with pytest.raises(pistondyn.CaseError, match="skirt_fraction.*mass-conserving"):
+    with pytest.raises(pistondyn.CaseError, match=r"skirt_fraction.*mass-conserving"):
         stepper(case, cavitation="gumbel", skirt_fraction=0.5)
 
 
@@ -171,7 +171,11 @@ def test_a_constant_threshold_replaces_the_gas_line() -> None:
     for model in ("gumbel", "reynolds"):
         s = pistondyn.FilmSolver(24, 8, model)
         line = s.solve(**kw)  # type: ignore[arg-type]
-        const = s.solve(cavity_pressure=1.148e5, **kw)  # type: ignore[arg-type]
+        const = s.solve(
+            cavity_pressure=1.148e5,
+            cavitation_threshold="cavity_pressure",
+            **kw,  # type: ignore[arg-type]
+        )
         assert line.pressure is not None and const.pressure is not None
         # Below the gas line but above the suction pressure is cavitated only with the line.
         assert const.cavitated_fraction < line.cavitated_fraction

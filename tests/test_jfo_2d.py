@@ -239,6 +239,7 @@ def test_the_benchmark_tells_a_mass_conserving_film_from_swift_stieber(name: str
         p_top=state["p_top"],
         p_bottom=state["p_bottom"],
         cavity_pressure=state["p_cav"],
+        cavitation_threshold="cavity_pressure",
         return_pressure=True,
     )
     assert sol.pressure is not None

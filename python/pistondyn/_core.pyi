@@ -97,26 +97,29 @@ class FilmSolution:
 class FilmSolver:
     """Reynolds film solver on an ``n_theta × n_z`` node grid over the wetted band.
 
-    ``cavitation``: ``"none"`` (full film), ``"gumbel"`` (clamp to the gas line after the
-    linear solve), ``"reynolds"`` (Swift–Stieber complementarity) or ``"jfo"`` (mass-
-    conserving: pressure and oil content, cavity at a constant pressure; band LU).
-    ``method``: ``"auto"`` (``"banded"`` up to ``n_z = 26``, ``"direct"`` beyond),
+    ``cavitation``: ``"none"`` (full film), ``"gumbel"`` (the default, as in ``Stepper``
+    and the case: clamp to the gas line after the linear solve), ``"reynolds"``
+    (Swift–Stieber complementarity) or ``"jfo"`` (mass-conserving: pressure and oil
+    content, cavity at a constant pressure).
+    ``solver`` (the factorisation, as ``Stepper``'s and ``numerics.solver``): ``"auto"``
+    (``"banded"`` up to ``n_z = 26``, ``"direct"`` beyond),
     ``"direct"`` (faer sparse Cholesky; the symbolic factorisation is done once per
     solver), ``"banded"`` (band
     Cholesky of the same system, faster on short bands) or ``"sor"`` (red–black SOR with
     relaxation ``omega``, default the concentric-film optimum, stopping when the estimated
     error is below ``tol`` times the largest gauge pressure). ``n_theta`` must be even and
     >= 8, ``n_z`` >= 4; a grid whose factorisation would need more than 4.3 GB is refused
-    (``CaseError``); ``"jfo"`` with ``"sor"`` is refused here (``CaseError`` naming
-    ``method``). Long solves honour Ctrl-C.
+    (``CaseError``). ``"jfo"`` always factorises its band LU: ``"auto"`` and ``"banded"``
+    name it (``solver`` then reads ``"banded"``), ``"direct"`` and ``"sor"`` would be ignored
+    and are refused here (``CaseError`` naming ``solver``). Long solves honour Ctrl-C.
     """
 
     def __new__(
         cls,
         n_theta: int = 48,
         n_z: int = 16,
-        cavitation: Literal["none", "gumbel", "reynolds", "jfo"] = "reynolds",
-        method: Literal["auto", "direct", "banded", "sor"] = "auto",
+        cavitation: Literal["none", "gumbel", "reynolds", "jfo"] = "gumbel",
+        solver: Literal["auto", "direct", "banded", "sor"] = "auto",
         *,
         omega: float | None = None,
         tol: float = 1e-8,
@@ -129,8 +132,8 @@ class FilmSolver:
     @property
     def cavitation(self) -> str: ...
     @property
-    def method(self) -> str:
-        """The method in use (``"auto"`` resolved)."""
+    def solver(self) -> str:
+        """The factorisation in use (``"auto"`` resolved; ``"banded"`` for ``"jfo"``)."""
     def solve(
         self,
         *,
@@ -154,6 +157,7 @@ class FilmSolver:
         cavity_pressure: float | None = None,
         crown_fraction: float = 1.0,
         skirt_fraction: float = 1.0,
+        cavitation_threshold: Literal["gas_line", "cavity_pressure"] = "gas_line",
         return_pressure: bool = False,
     ) -> FilmSolution:
         """Solve the film at one instant. SI units, absolute pressures.
@@ -172,8 +176,10 @@ class FilmSolver:
         both end pressures), ``crown_fraction`` and ``skirt_fraction`` the oil fractions
         supplied at the crown and at the band's lower end (0..1, 1: flooded; below 1 only
         with ``"jfo"``: the other models' ends are full).
-        With ``"gumbel"``/``"reynolds"`` a ``cavity_pressure`` replaces the gas line as the
-        cavitation threshold by that constant. Releases the GIL. Raises
+        ``cavitation_threshold``: where ``"gumbel"``/``"reynolds"`` cavitate, as in
+        ``Stepper``: the paper's ``"gas_line"`` or ``"cavity_pressure"``, the constant
+        ``cavity_pressure`` (default ``p_bottom``); a ``cavity_pressure`` with
+        ``"gas_line"`` would be ignored and is refused. Releases the GIL. Raises
         ``CaseError`` (a ``ValueError``) naming the
         argument for bad input (absolute pressures must be >= 0), ``ContactError`` when
         ``|e(z)|`` reaches the clearance on the band, ``NumericalError`` when the inputs are
@@ -234,7 +240,8 @@ class Stepper:
     ) -> Self: ...
     @property
     def solver(self) -> str:
-        """The factorisation in use: ``"banded"`` or ``"direct"``."""
+        """The factorisation in use: ``"banded"`` or ``"direct"`` (``"banded"`` for
+        ``"jfo"``: its band LU; ``"direct"`` is refused with it)."""
     @property
     def state(self) -> tuple[float, float, float, float]:
         """``(e_top, e_bottom, v_top, v_bottom)`` (m, m/s)."""

@@ -5,6 +5,7 @@ use numpy::ndarray::Array2;
 use numpy::{PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 use reynolds::cavitation::jfo::Jfo;
+use reynolds::cavitation::Threshold;
 use reynolds::EndSupply;
 use reynolds::{Cavitation, FilmInput, Grid, Method, Profile, SorOptions, Value};
 
@@ -62,7 +63,8 @@ pub fn count(name: &'static str, v: i64) -> PyResult<usize> {
 
 /// The Reynolds film at one instant on an `n_theta × n_z` node grid over the wetted band,
 /// with a cavitation model (`none`, `gumbel`, `reynolds`, `jfo`) and a factorisation
-/// (`method`: `auto`, `direct`, `banded`, `sor`; `sor` not with `jfo`). `solve` returns a
+/// (`solver`: `auto`, `direct`, `banded`, `sor`; `jfo` factorises its band LU: `auto` or
+/// `banded`). `solve` returns a
 /// `FilmSolution` (see `pistondyn/_core.pyi`).
 #[pyclass(name = "FilmSolver", module = "pistondyn._core")]
 pub struct PyFilmSolver {
@@ -72,12 +74,12 @@ pub struct PyFilmSolver {
 #[pymethods]
 impl PyFilmSolver {
     #[new]
-    #[pyo3(signature = (n_theta=48, n_z=16, cavitation="reynolds", method="auto", *, omega=None, tol=1e-8, max_iter=200_000))]
+    #[pyo3(signature = (n_theta=48, n_z=16, cavitation="gumbel", solver="auto", *, omega=None, tol=1e-8, max_iter=200_000))]
     fn new(
         #[pyo3(from_py_with = crate::arg::n_theta)] n_theta: i64,
         #[pyo3(from_py_with = crate::arg::n_z)] n_z: i64,
         cavitation: &str,
-        method: &str,
+        solver: &str,
         omega: Option<f64>,
         #[pyo3(from_py_with = crate::arg::tol)] tol: f64,
         #[pyo3(from_py_with = crate::arg::max_iter)] max_iter: i64,
@@ -85,7 +87,7 @@ impl PyFilmSolver {
         let to_py = crate::error::to_py;
         let grid = Grid::new(count("n_theta", n_theta)?, count("n_z", n_z)?).map_err(to_py)?;
         let cav: Cavitation = cavitation.parse().map_err(to_py)?;
-        let method = match method.parse::<Method>().map_err(to_py)? {
+        let method = match solver.parse::<Method>().map_err(to_py)? {
             Method::Sor(_) => Method::Sor(SorOptions {
                 omega,
                 tol,
@@ -113,12 +115,12 @@ impl PyFilmSolver {
     }
 
     #[getter]
-    fn method(&self) -> &'static str {
+    fn solver(&self) -> &'static str {
         self.inner.method().name()
     }
 
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (*, radius, clearance, viscosity, piston_length, band_end, pin_z, e_top, e_bottom, de_top, de_bottom, sliding_speed, p_top, p_bottom, profile=None, ovality=0.0, content=None, dt=None, cavity_pressure=None, crown_fraction=1.0, skirt_fraction=1.0, return_pressure=false))]
+    #[pyo3(signature = (*, radius, clearance, viscosity, piston_length, band_end, pin_z, e_top, e_bottom, de_top, de_bottom, sliding_speed, p_top, p_bottom, profile=None, ovality=0.0, content=None, dt=None, cavity_pressure=None, crown_fraction=1.0, skirt_fraction=1.0, cavitation_threshold="gas_line", return_pressure=false))]
     fn solve(
         &mut self,
         py: Python<'_>,
@@ -142,6 +144,7 @@ impl PyFilmSolver {
         cavity_pressure: Option<f64>,
         #[pyo3(from_py_with = crate::arg::crown_fraction)] crown_fraction: f64,
         #[pyo3(from_py_with = crate::arg::skirt_fraction)] skirt_fraction: f64,
+        cavitation_threshold: &str,
         #[pyo3(from_py_with = crate::arg::return_pressure)] return_pressure: bool,
     ) -> PyResult<FilmSolution> {
         let input = FilmInput {
@@ -162,14 +165,7 @@ impl PyFilmSolver {
         };
         let inner = &mut self.inner;
         let grid = inner.grid();
-        let jfo = inner.cavitation() == Cavitation::Jfo;
-        if !jfo && (content.is_some() || dt.is_some()) {
-            return Err(crate::error::to_py(reynolds::Error::InvalidInput {
-                name: "content",
-                value: Value::Shown("given".into()),
-                rule: "content and dt belong to cavitation='jfo'".into(),
-            }));
-        }
+        let threshold: Threshold = cavitation_threshold.parse().map_err(crate::error::to_py)?;
         let half = content
             .as_ref()
             .map(|c| half_ring(grid, c, "content"))
@@ -178,19 +174,11 @@ impl PyFilmSolver {
             cavity_pressure,
             supply: EndSupply::fractions(crown_fraction, skirt_fraction),
         };
-        inner
-            .cavitation()
-            .check_supply(&model.supply)
-            .map_err(crate::error::to_py)?;
         let signals = Signals::new();
         let sol = py
             .detach(|| {
                 let stop = || signals.check();
-                if jfo {
-                    inner.solve_jfo(&input, &model, half.as_deref(), dt, &stop)
-                } else {
-                    inner.solve_threshold(&input, cavity_pressure, &stop)
-                }
+                inner.solve_model(&input, threshold, &model, half.as_deref(), dt, &stop)
             })
             .map_err(|e| signals.to_py(e))?;
         let pressure = if return_pressure {
@@ -235,11 +223,11 @@ impl PyFilmSolver {
 
     fn __repr__(&self) -> String {
         format!(
-            "FilmSolver(n_theta={}, n_z={}, cavitation={:?}, method={:?})",
+            "FilmSolver(n_theta={}, n_z={}, cavitation={:?}, solver={:?})",
             self.n_theta(),
             self.n_z(),
             self.cavitation(),
-            self.method()
+            self.solver()
         )
     }
 }

@@ -2,7 +2,7 @@
 
 use crate::assemble::Stencil;
 use crate::cavitation::jfo::{self, Content, Jfo};
-use crate::cavitation::{self, Cavitation, GumbelFlows, Scheme};
+use crate::cavitation::{self, Cavitation, GumbelFlows, Scheme, Threshold};
 use crate::error::{all_finite, invalid, positive, Result, Value};
 use crate::film::FilmInput;
 use crate::grid::Grid;
@@ -65,17 +65,15 @@ pub struct FilmSolver {
 
 impl FilmSolver {
     /// `method` `Auto` is resolved for `grid` here (`FilmSolver::method` tells the choice).
+    /// The mass-conserving film always factorises its band LU: `Auto` and `Banded` name it,
+    /// `Direct` and `Sor` are refused rather than ignored.
     pub fn new(grid: Grid, cavitation: Cavitation, method: Method) -> Result<Self> {
-        let method = method.resolve(grid)?;
         let conserving = cavitation.scheme() == Scheme::MassConserving;
-        if conserving && matches!(method, Method::Sor(_)) {
-            // Refused here rather than on every solve.
-            return Err(invalid(
-                "method",
-                Value::Name("sor".into()),
-                "is not offered for 'jfo' (use 'auto', 'direct' or 'banded')",
-            ));
-        }
+        let method = if conserving {
+            mass_conserving_solver(method)?
+        } else {
+            method.resolve(grid)?
+        };
         if let Method::Sor(o) = method {
             if let Some(w) = o.omega {
                 if !(w.is_finite() && w > 0.0 && w < 2.0) {
@@ -126,6 +124,54 @@ impl FilmSolver {
             None => Factor::new(self.grid, Method::Direct)?,
         };
         Ok(self.factor.insert(f))
+    }
+
+    /// The film of the chosen model at one instant, with the options of every model:
+    /// `threshold` where the superposed models cavitate (the gas line, or the constant cavity
+    /// pressure of `jfo`: by default the pressure at the band's lower end), `jfo` the cavity
+    /// pressure and the end supply (a starved end only for the mass-conserving film), and
+    /// for the mass-conserving film only the start `content` and the step `dt` (see
+    /// `solve_jfo`). A cavity pressure that would not be used is refused.
+    pub fn solve_model(
+        &mut self,
+        input: &FilmInput,
+        threshold: Threshold,
+        jfo: &Jfo,
+        content: Option<&[f64]>,
+        dt: Option<f64>,
+        interrupted: &Interrupt<'_>,
+    ) -> Result<FilmSolution> {
+        self.cavitation.check_supply(&jfo.supply)?;
+        if self.cavitation.scheme() == Scheme::MassConserving {
+            return self.solve_jfo(input, jfo, content, dt, interrupted);
+        }
+        if content.is_some() || dt.is_some() {
+            return Err(invalid(
+                "content",
+                Value::Shown("given".into()),
+                "content and dt belong to cavitation='jfo'",
+            ));
+        }
+        let constant = match (threshold, jfo.cavity_pressure) {
+            (Threshold::GasLine, None) => None,
+            (Threshold::GasLine, Some(p)) => {
+                return Err(invalid(
+                    "cavity_pressure",
+                    p,
+                    &format!(
+                        "is the threshold of '{}' only with cavitation_threshold = \
+                         'cavity_pressure' (it is 'gas_line')",
+                        self.cavitation.name()
+                    ),
+                ))
+            }
+            (Threshold::CavityPressure, _) => {
+                input.validate()?;
+                jfo.validate()?;
+                Some(jfo.cavity_pressure_for(input.p_top, input.p_bottom)?)
+            }
+        };
+        self.solve_threshold(input, constant, interrupted)
     }
 
     /// Solves the film for `input`.
@@ -380,6 +426,19 @@ impl FilmSolver {
                 -q(&w.force_bottom, &parts.bottom),
             ],
         ])
+    }
+}
+
+/// The factorisation of the mass-conserving film for the asked `method`: always its band
+/// LU (`Banded`); `Direct` and `Sor` would be ignored, so they are refused.
+pub fn mass_conserving_solver(method: Method) -> Result<Method> {
+    match method {
+        Method::Auto | Method::Banded => Ok(Method::Banded),
+        m => Err(invalid(
+            "solver",
+            Value::Name(m.name().into()),
+            "is not offered for 'jfo', which factorises its band LU (use 'auto' or 'banded')",
+        )),
     }
 }
 

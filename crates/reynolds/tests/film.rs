@@ -542,7 +542,7 @@ fn methods_parse_from_their_names() {
     }
     assert!(matches!(
         "cholesky".parse::<Method>(),
-        Err(Error::InvalidInput { name: "method", .. })
+        Err(Error::InvalidInput { name: "solver", .. })
     ));
 }
 
@@ -745,9 +745,45 @@ fn jfo_with_sor_is_refused_at_construction() {
     let err = FilmSolver::new(g, Cavitation::Jfo, "sor".parse().unwrap()).unwrap_err();
     match err {
         reynolds::Error::InvalidInput { name, value, .. } => {
-            assert_eq!(name, "method");
+            assert_eq!(name, "solver");
             assert_eq!(value, reynolds::Value::Name("sor".into()));
         }
         other => panic!("expected InvalidInput, got {other:?}"),
     }
+}
+
+/// The mass-conserving film factorises its band LU whatever is asked: `auto` and `banded`
+/// name it (reported as `banded`), `direct` would be ignored and is refused, in the film
+/// solver and in the stepper alike; the stepper builds no other factorisation for it.
+#[test]
+fn jfo_reports_its_band_lu_and_refuses_an_ignored_solver() {
+    use reynolds::{Model, PistonParams, Stepper};
+    let g = Grid::new(24, 8).unwrap();
+    for m in [Method::Auto, Method::Banded] {
+        let s = FilmSolver::new(g, Cavitation::Jfo, m).unwrap();
+        assert_eq!(s.method(), Method::Banded);
+    }
+    let err = FilmSolver::new(g, Cavitation::Jfo, Method::Direct).unwrap_err();
+    assert!(
+        matches!(err, Error::InvalidInput { name: "solver", .. }),
+        "{err}"
+    );
+    let p = PistonParams {
+        mass: 0.043,
+        inertia_pin: 3.93e-6,
+        radius: 11.5e-3,
+        length: 22e-3,
+        pin_z: 11e-3,
+        cg_z: 11e-3,
+        clearance: 4e-6,
+        viscosity: 5e-3,
+    };
+    let model = Model::new(Cavitation::Jfo);
+    let s = Stepper::with_model(p, g, model, Method::Auto).unwrap();
+    assert_eq!(s.method(), Method::Banded);
+    let err = Stepper::with_model(p, g, model, Method::Direct).unwrap_err();
+    assert!(
+        matches!(err, Error::InvalidInput { name: "solver", .. }),
+        "{err}"
+    );
 }

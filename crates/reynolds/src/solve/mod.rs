@@ -62,7 +62,7 @@ impl std::str::FromStr for Method {
             "banded" => Ok(Self::Banded),
             "sor" => Ok(Self::Sor(SorOptions::default())),
             other => Err(invalid(
-                "method",
+                "solver",
                 Value::Name(other.to_string()),
                 "must be one of 'auto', 'direct', 'banded', 'sor'",
             )),

@@ -64,7 +64,8 @@ pub struct Stepper {
     model: Model,
     profile: Profile,
     asperity: Option<Asperity>,
-    factor: Factor,
+    /// The superposed models' factorisation (`None` for `jfo`, which has its band LU).
+    factor: Option<Factor>,
     state: State,
     /// Held nodes of the `reynolds` model, carried from step to step.
     held: Vec<bool>,
@@ -115,13 +116,21 @@ impl Stepper {
                 "must be 'auto', 'banded' or 'direct' for the dynamics",
             ));
         }
+        // The mass-conserving film factorises its own band LU: no other factorisation.
+        let factor = match model.cavitation.scheme() {
+            Scheme::MassConserving => {
+                crate::film_solver::mass_conserving_solver(method)?;
+                None
+            }
+            Scheme::Superposed(_) => Some(Factor::new(grid, method)?),
+        };
         Ok(Self {
             params,
             grid,
             model,
             profile: Profile::default(),
             asperity: None,
-            factor: Factor::new(grid, method)?,
+            factor,
             state: State::default(),
             held: vec![false; grid.half_nodes()],
             content: None,
@@ -151,9 +160,9 @@ impl Stepper {
         self.model.cavitation
     }
 
-    /// The factorisation in use (`Banded` or `Direct`).
+    /// The factorisation in use (`Banded` or `Direct`; `Banded` for `jfo`: its band LU).
     pub fn method(&self) -> Method {
-        self.factor.method()
+        self.factor.as_ref().map_or(Method::Banded, Factor::method)
     }
 
     pub fn state(&self) -> State {

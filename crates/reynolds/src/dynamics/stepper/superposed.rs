@@ -140,7 +140,9 @@ impl Stepper {
         loop {
             let held = self.held.iter().any(|&h| h).then_some(self.held.as_slice());
             let parts = linear_parts(
-                &mut self.factor,
+                self.factor.as_mut().ok_or_else(|| {
+                    Error::Internal("a superposed step without a factorisation".into())
+                })?,
                 st,
                 film.p_top,
                 film.p_bottom,

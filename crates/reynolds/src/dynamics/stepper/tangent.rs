@@ -25,7 +25,10 @@ impl Stepper {
             .iter()
             .map(|r| solve::rhs(st, r, 0.0, 0.0, held.map(|h| (h, zeros.as_slice()))))
             .collect();
-        self.factor.solve_many(&mut cols)?;
+        self.factor
+            .as_mut()
+            .ok_or_else(|| Error::Internal("a superposed step without a factorisation".into()))?
+            .solve_many(&mut cols)?;
         let (mut p_load, mut flags) = (vec![0.0; n], vec![false; n]);
         model.load_field(p, gas, &self.held, &mut p_load, &mut flags);
         let mut out = [[0.0; 4]; 2];
