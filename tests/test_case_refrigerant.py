@@ -204,12 +204,6 @@ def test_a_case_without_a_refrigerant_does_not_import_coolprop() -> None:
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="cycle_map.py reads the skirt end's pressure from the field "
-    "operating.suction_pressure (114.8 kPa by default), not Case.suction_pressure; "
-    "remove this mark once it reads Case.suction_pressure",
-)
 def test_the_band_end_is_at_the_refrigerants_suction_pressure() -> None:
     # R600a saturated at −23.3 °C: 62.9 kPa, far from the field's default 114.8 kPa.
     case = Case().replace(

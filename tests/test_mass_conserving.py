@@ -68,6 +68,8 @@ def first_cycle() -> StepperCycle:
         ({"oil.cavity_pressure": 2e5}, "oil.cavity_pressure", "operating.suction_pressure"),
         ({"oil.cavity_pressure": -1.0}, "oil.cavity_pressure", "must be >= 0"),
         ({"oil.crown_fraction": 1.5}, "oil.crown_fraction", "must lie in [0.0, 1.0]"),
+        ({"oil.skirt_fraction": -0.1}, "oil.skirt_fraction", "must lie in [0.0, 1.0]"),
+        ({"numerics.solver": "direct"}, "numerics.solver", "'auto' or 'banded'"),
         ({"numerics.cavitation_threshold": "line"}, "numerics.cavitation_threshold", "one of"),
         (
             {"operating.pressure_table": ((0.0, 1.5e6), (3.0, 0.9e5)), "oil.cavity_pressure": 1e5},
@@ -94,6 +96,9 @@ def test_fields_that_the_model_would_ignore_are_refused() -> None:
     with pytest.raises(CaseError, match="needs the mass-conserving film") as info:
         Case().replace({"oil.crown_fraction": 0.5})
     assert info.value.field == "oil.crown_fraction"
+    with pytest.raises(CaseError, match="needs the mass-conserving film") as info:
+        Case().replace({"oil.skirt_fraction": 0.5})
+    assert info.value.field == "oil.skirt_fraction"
     ok = Case().replace(
         {"oil.cavity_pressure": 1e5, "numerics.cavitation_threshold": "cavity_pressure"}
     )
@@ -431,3 +436,14 @@ def test_paper_runs_on_the_mass_conserving_film(tmp_path: Path) -> None:
     text = (out / "report.md").read_text(encoding="utf-8")
     assert "cavitation 'jfo'" in text
     assert "drifting (no settled state, crown " in text  # a drifting row, in a few words
+
+
+def test_a_starved_skirt_end_reaches_the_kernel(first_cycle: StepperCycle) -> None:
+    # oil.skirt_fraction is the kernel's EndSupply at the band's lower end (its oracle, the
+    # inflow in proportion to the fill, is the kernel test
+    # a_starved_skirt_end_feeds_the_film_in_proportion_to_its_fill): half a fill there
+    # changes the first cycle from the centre, which the flooded default leaves as it was.
+    starved = CaseMap(jfo(**{"oil.skirt_fraction": 0.5}))((0.0, 0.0, 0.0, 0.0))
+    flooded = CaseMap(jfo(**{"oil.skirt_fraction": 1.0}))((0.0, 0.0, 0.0, 0.0))
+    assert np.array_equal(flooded.series["leakage"], first_cycle.series["leakage"])
+    assert not np.allclose(starved.series["leakage"], flooded.series["leakage"], rtol=1e-3)

@@ -83,7 +83,7 @@ def test_barrel_and_taper_add_and_a_table_is_passed_as_it_is() -> None:
             "replaces the barrel",
         ),
         ({"skirt.barrel_crest": 0.03}, "skirt.barrel_crest", "must lie on the piston"),
-        ({"skirt.taper_crown": -5e-6}, "skirt", "must have a gap"),
+        ({"skirt.taper_crown": -5e-6}, "skirt.taper_crown", "must have a gap"),
         ({"skirt.ovality": 4e-6}, "skirt.ovality", "must have a gap"),
     ],
 )

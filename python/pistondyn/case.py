@@ -466,8 +466,18 @@ class Oil(_Section):
     )
     """Oil volume fraction of the gap that the crown end of the band is fed with, in
     [0, 1]: the crown faces the compression chamber, so it may be starved (< 1; only the
-    mass-conserving film, ``"jfo"``, can say what that does). The band's lower end is
-    flooded."""
+    mass-conserving film, ``"jfo"``, can say what that does). The band's lower end:
+    ``skirt_fraction``."""
+    skirt_fraction: float = spec(
+        1.0,
+        "-",
+        "oil fraction supplied at the band's lower end ('jfo'; 1 = flooded)",
+        between(0.0, 1.0, closed=True),
+    )
+    """Oil volume fraction of the gap that the band's lower end (the skirt's end, or the
+    bore's end while the skirt protrudes) is fed with, in [0, 1]: 1 (the default) is a
+    skirt end in the crankcase's splash; < 1 a starved end, only with the mass-conserving
+    film, ``"jfo"``."""
     temperature: float | None = spec(
         None,
         "°C",
@@ -1263,6 +1273,20 @@ class Case:
                 "a starved crown (< 1) needs the mass-conserving film, numerics.cavitation = "
                 f"'jfo' (it is {n.cavitation!r})",
             )
+        if o.skirt_fraction != 1.0 and n.cavitation != "jfo":
+            raise CaseError(
+                "oil.skirt_fraction",
+                o.skirt_fraction,
+                "a starved skirt end (< 1) needs the mass-conserving film, "
+                f"numerics.cavitation = 'jfo' (it is {n.cavitation!r})",
+            )
+        if n.cavitation == "jfo" and n.solver not in ("auto", "banded"):
+            raise CaseError(
+                "numerics.solver",
+                n.solver,
+                "the mass-conserving film factorises its band with a pivoted LU: 'auto' or "
+                "'banded' (not 'direct')",
+            )
 
     _TABLE_FIELDS = ("solubility_table", "viscosity_table")
     _FLORY_HUGGINS_FIELDS = (
@@ -1490,8 +1514,18 @@ class Case:
                 name, value = "thermal.piston_temperature", t.piston_temperature
             elif sk.ovality:
                 name, value = "skirt.ovality", sk.ovality
+            elif sk.profile_table is not None:
+                name, value = "skirt.profile_table", sk.profile_table
             else:
-                name, value = "skirt", table
+                # The deepest of the barrel and the two taper ends names the field.
+                name, value = min(
+                    (
+                        ("skirt.barrel_height", sk.barrel_height),
+                        ("skirt.taper_crown", sk.taper_crown),
+                        ("skirt.taper_bottom", sk.taper_bottom),
+                    ),
+                    key=lambda f: f[1],
+                )
             raise CaseError(
                 name,
                 value,

@@ -101,6 +101,7 @@ def make_stepper(case: Case) -> _core.Stepper:
         "gumbel_flows": n.gumbel_flows,
         "cavity_pressure": case.oil.cavity_pressure,
         "crown_fraction": case.oil.crown_fraction,
+        "skirt_fraction": case.oil.skirt_fraction,
         "cavitation_threshold": n.cavitation_threshold,
         # A straight, round skirt passes no profile: the kernel then computes h exactly as
         # without one (bit for bit).
@@ -130,7 +131,7 @@ class CaseMap:
         self.tracking = case.numerics.jacobian == "tangent" and case.numerics.cavitation != "jfo"
         """Cycles asked for their Jacobian carry it exactly (the stepper tracks its
         tangent, about 60 % more per cycle)."""
-        self._p_s = np.full(self.steps, case.operating.suction_pressure)
+        self._p_s = np.full(self.steps, case.suction_pressure)
         self.last_content_periodicity = math.nan
         """:attr:`StepperCycle.content_periodicity` of the last cycle (nan if it failed)."""
 
