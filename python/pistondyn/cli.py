@@ -268,6 +268,12 @@ def _record_text(rec: dict[str, Any]) -> str:
     return figures
 
 
+def _case_progress(done: int, total: int, rec: dict[str, Any]) -> None:
+    """A sweep's line per finished case, to stderr."""
+    vals = ", ".join(f"{k}={v}" for k, v in rec["values"].items())
+    print(f"[{done}/{total}] {vals}: {rec['status']} — {_record_text(rec)}", file=sys.stderr)
+
+
 def workers(args: argparse.Namespace) -> Any:
     """Check ``--jobs``; the Dask client of ``--dask`` (``None``: local processes)."""
     if args.jobs is not None and args.jobs < 1:
@@ -289,13 +295,15 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     out = writable_dir(args.out)
     client = workers(args)
 
-    def progress(done: int, total: int, rec: dict[str, Any]) -> None:
-        vals = ", ".join(f"{k}={v}" for k, v in rec["values"].items())
-        print(f"[{done}/{total}] {vals}: {rec['status']} — {_record_text(rec)}", file=sys.stderr)
-
     try:
         frame = sweep(
-            case, vary, jobs=args.jobs, client=client, zip=args.zip, out=out, progress=progress
+            case,
+            vary,
+            jobs=args.jobs,
+            client=client,
+            zip=args.zip,
+            out=out,
+            progress=_case_progress,
         )
     finally:
         if client is not None:
@@ -392,14 +400,10 @@ def cmd_map(args: argparse.Namespace) -> int:
     out = writable_dir(args.out)
     client = workers(args)
 
-    def progress(done: int, total: int, rec: dict[str, Any]) -> None:
-        vals = ", ".join(f"{k}={v}" for k, v in rec["values"].items())
-        print(f"[{done}/{total}] {vals}: {rec['status']} — {_record_text(rec)}", file=sys.stderr)
-
     try:
         frame = rating_map(
             case, evaporating, condensing, jobs=args.jobs, out=out, client=client,
-            progress=progress,
+            progress=_case_progress,
         )  # fmt: skip
     finally:
         if client is not None:
@@ -488,10 +492,6 @@ def cmd_stability(args: argparse.Namespace) -> int:
     out = writable_dir(args.out)
     client = workers(args)
 
-    def progress(done: int, total: int, rec: dict[str, Any]) -> None:
-        vals = ", ".join(f"{k}={v}" for k, v in rec["values"].items())
-        print(f"[{done}/{total}] {vals}: {rec['status']} — {_record_text(rec)}", file=sys.stderr)
-
     try:
         found = stability_map(
             case,
@@ -500,7 +500,7 @@ def cmd_stability(args: argparse.Namespace) -> int:
             jobs=args.jobs,
             client=client,
             out=out,
-            progress=progress,
+            progress=_case_progress,
         )
     finally:
         if client is not None:
