@@ -14,18 +14,60 @@ import numpy as np
 import pytest
 
 from pistondyn import Case, simulate
-from pistondyn.simulate import CaseMap, StepperCycle, oil_flows
+from pistondyn.kinematics import Drive
+from pistondyn.simulate import CaseMap, StepperCycle
 
 OFFSETS = [-5e-3, -1e-3, 0.0, 1e-3, 5e-3]
 COARSE = {"numerics.n_theta": 24, "numerics.n_z": 8}
 
 
+def written_out_flows(
+    case: Case, d: Drive, dt: float, flow_top: np.ndarray, flow_bottom: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(leakage, inflow)`` per step from the bore-frame flows, written out here apart from
+    the kernel: the crown moves with the piston, the band's lower end at ``U + dz1/dt``, the
+    gap's cross-section is ``2πR (C + δ(z))``, and over step ``k`` the exact displacements
+    ``Δs_k = s(φ_k) − s(φ_{k−1})``, ``Δz1_k`` sweep the ends' oil (the sample before the
+    first is the last: the same crank position)."""
+    p = case.piston
+    ring = 2.0 * math.pi * p.radius
+    s, z1 = d.motion.displacement, d.band_end
+    area_crown = ring * (p.clearance + float(case.deviation(0.0)))
+    area_end = ring * (p.clearance + np.asarray(case.deviation(z1)))
+    ds = s - np.roll(s, 1)
+    dz1 = z1 - np.roll(z1, 1)
+    return flow_bottom - area_end * (ds + dz1) / dt, flow_top - area_crown * ds / dt
+
+
 def one_cycle_from_the_centre(case: Case) -> tuple[CaseMap, StepperCycle, np.ndarray, np.ndarray]:
     cmap = CaseMap(case)
+    # The kernel sweeps the ends' oil with the displacements since the step before; a new
+    # stepper's first step has none, so one cycle runs first.
+    cmap((0.0, 0.0, 0.0, 0.0))
     cycle = cmap((0.0, 0.0, 0.0, 0.0))
     s = cycle.series
-    leakage, inflow = oil_flows(case, cmap.drive, cmap.dt, s["flow_top"], s["flow_bottom"])
-    return cmap, cycle, leakage, inflow
+    return cmap, cycle, np.asarray(s["leakage"]), np.asarray(s["inflow"])
+
+
+@pytest.mark.parametrize("cavitation", ["none", "gumbel", "reynolds"])
+def test_the_kernels_end_flows_are_the_written_out_conversion_with_a_barrel(
+    cavitation: str,
+) -> None:
+    # A 2 µm barrel: the cross-section at the band's lower end changes by half while the
+    # skirt protrudes, where a conversion with the speed at the step's end instead of the
+    # displacement over it was off by 63 % in the cycle's leakage (docs/architecture.md).
+    case = Case().replace(
+        {**COARSE, "numerics.cavitation": cavitation, "skirt.barrel_height": 2e-6}
+    )
+    cmap, cycle, leakage, inflow = one_cycle_from_the_centre(case)
+    s = cycle.series
+    ref_leak, ref_in = written_out_flows(case, cmap.drive, cmap.dt, s["flow_top"], s["flow_bottom"])
+    # Per step, to the round-off of subtracting the swept flow from the bore-frame flow
+    # (both of the size of the largest bore-frame flow; 1e-12 of it leaves a margin of
+    # ~1000 over double precision's for the few operations in each).
+    scale = float(np.max(np.abs(s["flow_bottom"])))
+    assert np.max(np.abs(leakage - ref_leak)) < 1e-12 * scale
+    assert np.max(np.abs(inflow - ref_in)) < 1e-12 * scale
 
 
 @pytest.mark.parametrize("offset", OFFSETS)

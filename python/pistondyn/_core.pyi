@@ -260,8 +260,14 @@ class Stepper:
         p_bottom: float,
         axial_force: float,
         tan_beta: float,
+        displacement: float | None = None,
     ) -> dict[str, float]:
         """Advance one step; inputs are those at the end of the step.
+
+        ``displacement``: the piston's axial displacement from TDC (m, ``+z``); when given
+        (and in the step before), the superposed models convert the end flows (``inflow``,
+        ``leakage``) with the exact displacements over the step, else with
+        ``sliding_speed · dt`` (exact over a cycle only for the straight skirt).
 
         ``axial_force`` is ``F_gas − m a`` (N, ``+z``); the rod's lateral force is
         ``T_x = −(axial_force + F_f) tan_beta``. Returns the state after the step, the film
@@ -287,6 +293,7 @@ class Stepper:
         p_bottom: npt.ArrayLike,
         axial_force: npt.ArrayLike,
         tan_beta: npt.ArrayLike,
+        displacement: npt.ArrayLike | None = None,
     ) -> dict[str, npt.NDArray[np.float64]]:
         """Advance over equal-length 1-D arrays (any numeric dtype) of step inputs in one call
         (GIL released, Ctrl-C noticed between steps); returns the outputs of ``step`` as

@@ -170,6 +170,7 @@ class CaseMap:
             p_bottom=self._p_s[:k],
             axial_force=d.axial_force[:k],
             tan_beta=d.motion.tan_beta[:k],
+            displacement=d.motion.displacement[:k],
         )
 
     def __call__(

@@ -15,7 +15,6 @@ import numpy.typing as npt
 from pistondyn.case import Case
 from pistondyn.cycle_map import CaseMap, StepperCycle
 from pistondyn.errors import CaseError, ContactError, ConvergenceError, NumericalError
-from pistondyn.flows import oil_flows
 from pistondyn.messages import describe_drift, settled_message
 from pistondyn.result import Result
 from pistondyn.sequencing import (
@@ -61,11 +60,9 @@ def result_of(
         return np.asarray(e_t + (e_b - e_t) * np.asarray(z) / p.length)
 
     u = d.motion.velocity
-    if cmap.jfo:
-        # The kernel's conservative face flows, the oil the moving band end carries included.
-        leakage, inflow = out["leakage"], out["inflow"]
-    else:
-        leakage, inflow = oil_flows(case, d, cmap.dt, out["flow_top"], out["flow_bottom"])
+    # The kernel's flows relative to the band's moving ends, every model (loads::EndFlows;
+    # the superposed models with the exact displacements over each step).
+    leakage, inflow = out["leakage"], out["inflow"]
     drift = res.drift
     start_content = res.cycle.start_content
     # Slap: the lateral motion's kinetic energy with the velocities of each step, and the

@@ -29,7 +29,7 @@ from pistondyn.errors import (
     NotSettledWarning,
     PlausibilityWarning,
 )
-from pistondyn.flows import oil_flows
+from pistondyn.flows import end_frame_flows
 from pistondyn.messages import describe_drift
 from pistondyn.multistability import other_settled_states
 from pistondyn.outcome import result_of, settle_case
@@ -55,9 +55,9 @@ __all__ = [
     "StepperCycle",
     "coarser_grid",
     "describe_drift",
+    "end_frame_flows",
     "make_stepper",
     "near_wall",
-    "oil_flows",
     "other_settled_states",
     "replay_film",
     "result_of",

@@ -157,7 +157,7 @@ impl PyStepper {
     }
 
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (*, crank_angle, dt, sliding_speed, band_end, p_top, p_bottom, axial_force, tan_beta))]
+    #[pyo3(signature = (*, crank_angle, dt, sliding_speed, band_end, p_top, p_bottom, axial_force, tan_beta, displacement=None))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
@@ -169,11 +169,13 @@ impl PyStepper {
         #[pyo3(from_py_with = crate::arg::p_bottom)] p_bottom: f64,
         #[pyo3(from_py_with = crate::arg::axial_force)] axial_force: f64,
         #[pyo3(from_py_with = crate::arg::tan_beta)] tan_beta: f64,
+        displacement: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let input = StepInput {
             crank_angle,
             dt,
             sliding_speed,
+            displacement,
             band_end,
             p_top,
             p_bottom,
@@ -191,7 +193,7 @@ impl PyStepper {
 
     /// Runs many steps in one call (arrays of equal length); GIL released, Ctrl-C honoured.
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (*, crank_angle, dt, sliding_speed, band_end, p_top, p_bottom, axial_force, tan_beta))]
+    #[pyo3(signature = (*, crank_angle, dt, sliding_speed, band_end, p_top, p_bottom, axial_force, tan_beta, displacement=None))]
     fn run<'py>(
         &mut self,
         py: Python<'py>,
@@ -203,7 +205,12 @@ impl PyStepper {
         p_bottom: Steps<'py>,
         axial_force: Steps<'py>,
         tan_beta: Steps<'py>,
+        displacement: Option<Steps<'py>>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let displacement = match &displacement {
+            Some(x) => Some(x.as_slice()?),
+            None => None,
+        };
         let cols = [
             ("crank_angle", crank_angle.as_slice()?),
             ("sliding_speed", sliding_speed.as_slice()?),
@@ -214,7 +221,8 @@ impl PyStepper {
             ("tan_beta", tan_beta.as_slice()?),
         ];
         let n = cols[0].1.len();
-        for (name, c) in &cols {
+        let given = displacement.map(|x| ("displacement", x));
+        for (name, c) in cols.iter().chain(given.iter()) {
             if c.len() != n {
                 return Err(to_py(reynolds::Error::InvalidInput {
                     name,
@@ -230,6 +238,7 @@ impl PyStepper {
                 crank_angle: cols[0].1[k],
                 dt,
                 sliding_speed: cols[1].1[k],
+                displacement: displacement.map(|x| x[k]),
                 band_end: cols[2].1[k],
                 p_top: cols[3].1[k],
                 p_bottom: cols[4].1[k],

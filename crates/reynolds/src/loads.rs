@@ -249,6 +249,32 @@ impl EndFlows {
         Self::frames(bore, piston, moved, dt)
     }
 
+    /// As `from_bore`, with the ends' displacements relative to the bore over the step `dt`
+    /// (m, `+z`): the crown's and the band's lower end's. The oil they sweep is the
+    /// cross-section there times that displacement, so over a periodic cycle the swept
+    /// volumes sum to zero exactly (with a speed at the step's end instead, the mismatch is
+    /// O(Δt) per step in a volume some 10⁶ times the leakage of a step when the skirt has a
+    /// profile).
+    pub fn from_bore_displaced(
+        input: &FilmInput,
+        stencil: &Stencil,
+        bore: (f64, f64),
+        displaced: (f64, f64),
+        dt: f64,
+    ) -> Self {
+        let u = input.sliding_speed;
+        let (a_top, a_bottom) = (
+            cross_section(input, stencil, 0.0),
+            cross_section(input, stencil, input.band_end),
+        );
+        Self {
+            bore,
+            piston: (bore.0 - u * a_top, bore.1 - u * a_bottom),
+            inflow: bore.0 - a_top * displaced.0 / dt,
+            leakage: bore.1 - a_bottom * displaced.1 / dt,
+        }
+    }
+
     fn frames(bore: (f64, f64), piston: (f64, f64), moved: (f64, f64), dt: Option<f64>) -> Self {
         let (inflow, leakage) = match dt {
             Some(dt) => (piston.0 + moved.0 / dt, piston.1 - moved.1 / dt),

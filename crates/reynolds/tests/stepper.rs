@@ -2,8 +2,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use reynolds::{
-    Cavitation, Error, FilmInput, FilmSolver, Grid, Method, Model, PistonParams, State, StepInput,
-    Stepper,
+    Cavitation, Error, FilmInput, FilmSolver, Grid, Method, Model, PistonParams, Profile, State,
+    StepInput, Stepper,
 };
 
 fn piston() -> PistonParams {
@@ -24,6 +24,7 @@ fn still(tan_beta: f64, axial_force: f64) -> StepInput {
         crank_angle: 1.0,
         dt: 1.0 / (60.0 * 360.0),
         sliding_speed: 0.0,
+        displacement: None,
         band_end: 22e-3,
         p_top: 2e5,
         p_bottom: 2e5,
@@ -100,6 +101,7 @@ fn compression_step() -> StepInput {
         crank_angle: 4.0,
         dt: 1.0 / (60.0 * 360.0),
         sliding_speed: -2.5,
+        displacement: None,
         band_end: 20e-3,
         p_top: 9e5,
         p_bottom: 1.148e5,
@@ -464,6 +466,68 @@ fn inflow_and_leakage_are_in_the_frames_of_the_ends_for_every_model() {
                 out.leakage
             );
             z0 = Some(band_end);
+        }
+    }
+}
+
+/// With the piston's displacement given and a profiled skirt, the ends' oil is swept by the
+/// exact displacements over the step: `inflow = Q(0) − A(0) Δs/Δt` and `leakage = Q(z1) −
+/// A(z1) (Δs + Δz1)/Δt`, with `A(z) = 2πR (C + δ(z))` (the cos θ terms vanish around the
+/// ring) from the profile's own table, linear between its nodes; the first step, with no
+/// displacement before it, sweeps with `U Δt` as without one.
+#[test]
+fn a_profiled_skirt_sweeps_the_ends_oil_with_the_displacements_over_the_step() {
+    let p = piston();
+    let table: Vec<(f64, f64)> = vec![(0.0, 1.5e-6), (11e-3, 0.0), (22e-3, 2e-6)];
+    let delta = |z: f64| -> f64 {
+        let (a, b) = if z <= 11e-3 {
+            (table[0], table[1])
+        } else {
+            (table[1], table[2])
+        };
+        a.1 + (b.1 - a.1) * (z - a.0) / (b.0 - a.0)
+    };
+    let area = |z: f64| 2.0 * std::f64::consts::PI * p.radius * (p.clearance + delta(z));
+    for cav in [Cavitation::None, Cavitation::Gumbel, Cavitation::Reynolds] {
+        let mut st = Stepper::new(p, Grid::new(24, 8).unwrap(), cav).unwrap();
+        st.set_profile(Profile {
+            table: table.clone().into(),
+            ovality: 0.0,
+        })
+        .unwrap();
+        st.set_state(tilted(&p)).unwrap();
+        let mut before: Option<(f64, f64)> = None;
+        let steps = [
+            (22e-3, 2.0, 0.010),
+            (21e-3, 1.5, 0.0110),
+            (20.5e-3, -1.0, 0.0115),
+            (22e-3, 2.5, 0.0101),
+        ];
+        for (k, (band_end, u, x)) in steps.into_iter().enumerate() {
+            let s = StepInput {
+                crank_angle: k as f64,
+                sliding_speed: u,
+                displacement: Some(x),
+                band_end,
+                ..compression_step()
+            };
+            let out = st.step(&s).unwrap();
+            let (ds, dz) = before.map_or((u * s.dt, 0.0), |(z0, x0)| (x - x0, band_end - z0));
+            let inflow = out.flow_top - area(0.0) * ds / s.dt;
+            let leakage = out.flow_bottom - area(band_end) * (ds + dz) / s.dt;
+            // Round-off of A's ring sum and of the subtractions: 1e-12 of the swept flow.
+            let tol = 1e-12 * area(band_end) * (ds.abs() + dz.abs()) / s.dt;
+            assert!(
+                (out.inflow - inflow).abs() < tol,
+                "{cav:?} {k}: {} vs {inflow}",
+                out.inflow
+            );
+            assert!(
+                (out.leakage - leakage).abs() < tol,
+                "{cav:?} {k}: {} vs {leakage}",
+                out.leakage
+            );
+            before = Some((band_end, x));
         }
     }
 }

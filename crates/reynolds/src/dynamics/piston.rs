@@ -113,6 +113,10 @@ pub struct StepInput {
     pub dt: f64,
     /// Axial piston speed relative to the bore (m/s), `+z`.
     pub sliding_speed: f64,
+    /// The piston's axial displacement from TDC (m, `+z`), when known: the superposed
+    /// models then convert the end flows with the exact displacements over the step (the
+    /// change from the last step's), else with `sliding_speed · dt`.
+    pub displacement: Option<f64>,
     /// Lower end of the wetted band (m).
     pub band_end: f64,
     /// Cylinder pressure at the crown (Pa, absolute).

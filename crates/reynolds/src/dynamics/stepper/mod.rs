@@ -76,6 +76,8 @@ pub struct Stepper {
     /// The band's lower end in the last step (the superposed models' record of its motion;
     /// the `jfo` content carries its own band).
     band_end_before: Option<f64>,
+    /// The piston's displacement in the last step, when the inputs give it.
+    displacement_before: Option<f64>,
     /// Whether to track the tangent of the steps, and the tangent since `set_state`.
     tracking: bool,
     tangent: Option<[[f64; 4]; 4]>,
@@ -136,6 +138,7 @@ impl Stepper {
             content: None,
             lu: None,
             band_end_before: None,
+            displacement_before: None,
             tracking: false,
             tangent: None,
             last: None,
@@ -292,6 +295,9 @@ impl Stepper {
         pressure("p_bottom", s.p_bottom)?;
         finite("axial_force", s.axial_force)?;
         finite("tan_beta", s.tan_beta)?;
+        if let Some(x) = s.displacement {
+            finite("displacement", x)?;
+        }
         if s.band_end > self.params.length * (1.0 + 1e-12) {
             return Err(invalid(
                 "band_end",

@@ -183,13 +183,23 @@ impl Stepper {
         let mut solved = film.clone();
         (solved.de_top, solved.de_bottom) = (v[0], v[1]);
         let p_flow = model.flow_field(&p, &p_load, self.model.gumbel_flows);
-        // The lower end's motion on the piston over the step took the gap's full
-        // cross-section of oil into the band (out of it when the band shrinks).
-        let moved = self.band_end_before.map_or(0.0, |z0| {
-            loads::cross_section(film, st, film.band_end) * (film.band_end - z0)
-        });
         let bore = loads::end_flows(&solved, st, p_flow);
-        let flows = EndFlows::from_bore(film, st, bore, (0.0, moved), Some(s.dt));
+        let dz1 = self.band_end_before.map_or(0.0, |z0| film.band_end - z0);
+        let flows = match (s.displacement, self.displacement_before) {
+            // The ends' exact displacements relative to the bore over the step: the crown's
+            // is the piston's, the lower end's the piston's plus the band end's on it (0 to
+            // round-off while the skirt protrudes: that end is the bore's).
+            (Some(x), Some(x0)) => {
+                let ds = x - x0;
+                EndFlows::from_bore_displaced(film, st, bore, (ds, ds + dz1), s.dt)
+            }
+            _ => {
+                // The lower end's motion on the piston over the step took the gap's full
+                // cross-section of oil into the band (out of it when the band shrinks).
+                let moved = loads::cross_section(film, st, film.band_end) * dz1;
+                EndFlows::from_bore(film, st, bore, (0.0, moved), Some(s.dt))
+            }
+        };
         let outcome = Outcome {
             loads: w.apply(&p_load),
             flows,
