@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 PY_SOURCES := python tests benchmarks
 
-.PHONY: demo test setup build wheel lint rust-test py-test bench clean
+.PHONY: demo test setup build wheel lint rust-test py-test pytest bench clean
 
 $(BIN)/maturin:
 	$(PYTHON) -m venv $(VENV)
@@ -46,9 +46,17 @@ rust-test:
 
 # tests/test_wheel.py installs the wheel of `wheel` into a fresh venv and runs it there.
 py-test: build wheel
+	$(MAKE) --no-print-directory pytest
+
+# The Python suite alone, on what `build` and `wheel` made.
+pytest:
 	$(BIN)/python -m pytest
 
-test: lint rust-test py-test
+# Everything. The Rust tests (compiled, then run) go beside the Python suite: each keeps
+# about one core busy, and on two cores this saves their time from the whole run. Each
+# one's output is shown when it finishes.
+test: lint wheel
+	$(MAKE) --no-print-directory -j2 --output-sync=target rust-test pytest
 
 bench: build
 	cargo bench -p reynolds --bench film
