@@ -3,7 +3,7 @@
 
 use reynolds::{
     Cavitation, Error, FilmInput, FilmSolver, Grid, Method, Model, PistonParams, Profile, State,
-    StepInput, Stepper,
+    StepInput, StepOutput, Stepper,
 };
 
 fn piston() -> PistonParams {
@@ -425,6 +425,20 @@ fn jfo_converges_at_a_dead_centre() {
     }
 }
 
+/// The record's `inflow` and `leakage` within `tol` (m³/s) of the expected pair.
+fn assert_end_flows(what: &str, out: &StepOutput, (inflow, leakage): (f64, f64), tol: f64) {
+    assert!(
+        (out.inflow - inflow).abs() < tol,
+        "{what}: inflow {} vs {inflow}",
+        out.inflow
+    );
+    assert!(
+        (out.leakage - leakage).abs() < tol,
+        "{what}: leakage {} vs {leakage}",
+        out.leakage
+    );
+}
+
 /// Every model's record has the flows in the frames of the band's ends: for the straight,
 /// round skirt the gap's cross-section is `A = 2πRC` whatever the eccentricity, the crown
 /// moves with the piston (`inflow = Q(0) − A U`) and the band's lower end at `U + Δz1/Δt`
@@ -455,16 +469,7 @@ fn inflow_and_leakage_are_in_the_frames_of_the_ends_for_every_model() {
             let leakage = out.flow_bottom - area * (u + dz / s.dt);
             // Round-off of A's ring sum and of the subtractions: 1e-12 of the Couette flow.
             let tol = 1e-12 * area * u.abs().max(dz.abs() / s.dt);
-            assert!(
-                (out.inflow - inflow).abs() < tol,
-                "{cav:?} {k}: {} vs {inflow}",
-                out.inflow
-            );
-            assert!(
-                (out.leakage - leakage).abs() < tol,
-                "{cav:?} {k}: {} vs {leakage}",
-                out.leakage
-            );
+            assert_end_flows(&format!("{cav:?} {k}"), &out, (inflow, leakage), tol);
             z0 = Some(band_end);
         }
     }
@@ -517,16 +522,7 @@ fn a_profiled_skirt_sweeps_the_ends_oil_with_the_displacements_over_the_step() {
             let leakage = out.flow_bottom - area(band_end) * (ds + dz) / s.dt;
             // Round-off of A's ring sum and of the subtractions: 1e-12 of the swept flow.
             let tol = 1e-12 * area(band_end) * (ds.abs() + dz.abs()) / s.dt;
-            assert!(
-                (out.inflow - inflow).abs() < tol,
-                "{cav:?} {k}: {} vs {inflow}",
-                out.inflow
-            );
-            assert!(
-                (out.leakage - leakage).abs() < tol,
-                "{cav:?} {k}: {} vs {leakage}",
-                out.leakage
-            );
+            assert_end_flows(&format!("{cav:?} {k}"), &out, (inflow, leakage), tol);
             before = Some((band_end, x));
         }
     }
