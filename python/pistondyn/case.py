@@ -34,6 +34,7 @@ PressureTable: TypeAlias = tuple[tuple[float, float], ...]
 ProfileTable: TypeAlias = tuple[tuple[float, float], ...]
 ContactModel: TypeAlias = Literal["greenwood_tripp", "none"]
 AsperityModel: TypeAlias = Literal["hu_fit", "gaussian"]
+FilmBalanceKind: TypeAlias = Literal["none", "convective", "adiabatic"]
 
 BARREL_SEGMENTS = 256
 """Linear pieces the barrel parabola is tabulated with for the kernel: the largest
@@ -519,6 +520,13 @@ class Oil(_Section):
         "kg/m³",
         "density at the oil temperature",
         optional(between(500.0, 2000.0)),
+        number=True,
+    )
+    specific_heat: float | None = spec(
+        None,
+        "J/(kg·K)",
+        "specific heat c_p (thermal.film_balance = 'adiabatic')",
+        optional(within(100.0, 1e4)),
         number=True,
     )
     dilution: Literal["none", "table", "flory_huggins"] = spec(
@@ -1081,9 +1089,38 @@ class Thermal(_Section):
     bore_temperature: float | None = spec(
         None, "°C", "bore's running temperature", optional(within(-50.0, 300.0)), number=True
     )
+    film_balance: FilmBalanceKind = spec(
+        "none",
+        "-",
+        "the film's temperature: 'none' (oil.film_temperature, or the sump's), 'convective' "
+        "(friction power = h A (T_f − T_s)) or 'adiabatic' (a share of it heats the oil "
+        "passing through the film)",
+        one_of("none", "convective", "adiabatic"),
+    )
+    """With a balance :func:`pistondyn.simulate` finds ``oil.film_temperature`` from it
+    (:mod:`pistondyn.thermal`; needs ``oil.temperature``, the sump's and the walls'), and
+    :attr:`Result.film_balance` says how."""
+    heat_transfer_coefficient: float | None = spec(
+        None,
+        "W/(m²·K)",
+        "'convective': film-to-walls heat-transfer coefficient h over the wetted band",
+        optional(within(1.0, 1e7)),
+        number=True,
+    )
+    adiabatic_fraction: float | None = spec(
+        None,
+        "-",
+        "'adiabatic': share k of the friction power the oil passing through the film carries",
+        optional(within(1e-3, 1.0)),
+        number=True,
+    )
+    balance_tolerance: float = spec(
+        0.01, "K", "the film balance's tolerance on T_f", within(1e-6, 10.0)
+    )
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        self._check_balance_fields()
         on = self.piston_temperature is not None or self.bore_temperature is not None
         for part, other in (("piston", "bore"), ("bore", "piston")):
             if on and getattr(self, f"{part}_temperature") is None:
@@ -1116,6 +1153,22 @@ class Thermal(_Section):
                     f"thermal.{material}",
                     None,
                     f"is needed with the temperatures (or give thermal.{expansion})",
+                )
+
+    def _check_balance_fields(self) -> None:
+        needs = {"convective": "heat_transfer_coefficient", "adiabatic": "adiabatic_fraction"}
+        for kind, name in needs.items():
+            value = getattr(self, name)
+            if self.film_balance == kind and value is None:
+                raise CaseError(
+                    f"thermal.{name}", None, f"is needed with thermal.film_balance = {kind!r}"
+                )
+            if self.film_balance != kind and value is not None:
+                raise CaseError(
+                    f"thermal.{name}",
+                    value,
+                    f"is used only with thermal.film_balance = {kind!r} (it is "
+                    f"{self.film_balance!r}): set that or leave this unset",
                 )
 
     @property
@@ -1223,6 +1276,7 @@ class Case:
             )
         self._check_cavitation()
         self._check_oil()
+        self._check_film_balance()
         self._check_skirt()
         object.__setattr__(self, "_dilution", self._dilute())
         for name, e in (
@@ -1295,6 +1349,40 @@ class Case:
         "flory_huggins_w1",
         "molar_mass",
     )
+
+    def _check_film_balance(self) -> None:
+        """The sections the film's heat balance reads (:mod:`pistondyn.thermal`)."""
+        o, kind = self.oil, self.thermal.film_balance
+        if o.specific_heat is not None and kind != "adiabatic":
+            raise CaseError(
+                "oil.specific_heat",
+                o.specific_heat,
+                "is used only with thermal.film_balance = 'adiabatic': set that or leave "
+                "this unset",
+            )
+        if kind == "none":
+            return
+        if o.temperature is None:
+            raise CaseError(
+                "oil.temperature",
+                None,
+                f"is needed with thermal.film_balance = {kind!r}: the sump's (and the "
+                "walls') temperature the film is heated from",
+            )
+        if o.film_temperature is not None:
+            raise CaseError(
+                "oil.film_temperature",
+                o.film_temperature,
+                f"is what thermal.film_balance = {kind!r} finds: leave it unset",
+            )
+        if kind == "adiabatic":
+            for name, why in (("density", "ρ"), ("specific_heat", "c_p")):
+                if getattr(o, name) is None:
+                    raise CaseError(
+                        f"oil.{name}",
+                        None,
+                        f"is needed with thermal.film_balance = 'adiabatic' (the oil's {why})",
+                    )
 
     def _check_oil(self) -> None:
         o = self.oil

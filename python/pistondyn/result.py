@@ -13,7 +13,7 @@ import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal, TypeAlias
+from typing import TYPE_CHECKING, Any, Literal, TypeAlias
 
 import numpy as np
 import numpy.typing as npt
@@ -200,6 +200,10 @@ class Summary:
     running_clearance: float
     """The radial clearance at the running temperatures (m, :attr:`Case.hot_clearance`):
     ``piston.clearance`` without ``thermal`` temperatures."""
+    film_temperature: float
+    """The film's temperature (°C) where its viscosity is taken: ``oil.film_temperature``
+    (given, or found by ``thermal.film_balance``), else ``oil.temperature``; nan when the
+    case gives the viscosity without a temperature."""
     indicated_power: float
     """The cycle's indicated power ``−f ∮ p dV`` (W): the work the piston does on the gas
     per revolution (the trapezoid rule over the steps, periodic; ``V = π R² (c s_stroke +
@@ -280,6 +284,32 @@ power, oil leakage, minimum film; with asperities modelled the minimum film also
 :data:`VERDICT_LAMBDA_TOLERANCE` σ)."""
 VERDICT_LAMBDA_TOLERANCE = 0.1
 """With asperities modelled, minimum films within this many roughnesses σ agree."""
+
+
+@dataclass(frozen=True)
+class FilmBalance:
+    """How ``thermal.film_balance`` found the film's temperature (:mod:`pistondyn.thermal`)."""
+
+    kind: str
+    """``"convective"`` or ``"adiabatic"``."""
+    temperature: float
+    """The film's temperature (°C), ``oil.film_temperature`` of the result's case."""
+    conductance: float
+    """``G`` (W/K) at the solution: ``h A``, or ``ρ c_p Q̄ / k``."""
+    residual: float
+    """``T_f − T_s − P̄/G`` at the solution (K)."""
+    history: tuple[tuple[float, float], ...]
+    """Every evaluation's ``(T_f °C, P̄ W)``, in order (each one settled cycle)."""
+
+    @staticmethod
+    def from_dict(d: dict[str, Any]) -> FilmBalance:
+        return FilmBalance(
+            kind=str(d["kind"]),
+            temperature=float(d["temperature"]),
+            conductance=float(d["conductance"]),
+            residual=float(d["residual"]),
+            history=tuple((float(t), float(p)) for t, p in d["history"]),
+        )
 
 
 @dataclass(frozen=True)
@@ -409,6 +439,13 @@ def film_density(case: Case) -> float | None:
     if o.density is None or o.dilution != "none":
         return None
     return float(o.density)
+
+
+def _film_temperature(case: Case) -> float:
+    """:attr:`Summary.film_temperature` (°C)."""
+    o = case.oil
+    t = o.temperature if o.film_temperature is None else o.film_temperature
+    return math.nan if t is None else float(t)
 
 
 def indicated_power(r: Result) -> float:
@@ -582,6 +619,8 @@ class Result:
     """``numerics.verdict_check``: the same case settled on the next coarser grid and whether
     its verdict agrees (``None``: not checked). When it does not, :attr:`status` is
     ``"grid_dependent"``: the verdict is not a result of the model but of the grid."""
+    film_balance: FilmBalance | None = None
+    """``thermal.film_balance``: how the film's temperature was found (``None``: given)."""
     summary: Summary = field(init=False)
 
     def __post_init__(self) -> None:
@@ -630,6 +669,7 @@ class Result:
             if self.case.dilution is None
             else float(self.case.dilution.mass_fraction),
             running_clearance=self.case.hot_clearance,
+            film_temperature=_film_temperature(self.case),
             indicated_power=indicated,
             friction_share=float(np.mean(self.friction_power)) / indicated
             if indicated > 0
@@ -735,6 +775,9 @@ class Result:
             "grid_check": None
             if self.grid_check is None
             else units.json_safe(self.grid_check.to_dict()),
+            "film_balance": None
+            if self.film_balance is None
+            else units.json_safe(dataclasses.asdict(self.film_balance)),
         }
         arrays = {attr: getattr(self, attr) for attr, _ in COLUMNS}
         if self.start_content is not None:
@@ -793,6 +836,9 @@ class Result:
                 grid_check=None
                 if meta.get("grid_check") is None
                 else GridVerdict.from_dict(meta["grid_check"]),
+                film_balance=None
+                if meta.get("film_balance") is None
+                else FilmBalance.from_dict(meta["film_balance"]),
                 **arrays,
             )
         except (

@@ -37,6 +37,7 @@ from pistondyn.parallel import thread_count
 from pistondyn.replay import replay_film
 from pistondyn.result import Result
 from pistondyn.settle import CycleReport, Progress
+from pistondyn.thermal import solve_film_balance
 from pistondyn.verdict import (
     COARSEST_CHECK_GRID,
     coarser_grid,
@@ -84,7 +85,9 @@ def simulate(
     below 0.5 µm, eccentricity above 0.95 C) issues a :class:`~pistondyn.PlausibilityWarning`
     and is listed in ``summary.plausibility``. ``threads`` (default: every core) runs the
     extra starts of ``numerics.check_multistability`` side by side (the same bits whatever
-    the count, :mod:`pistondyn.parallel`).
+    the count, :mod:`pistondyn.parallel`). With ``thermal.film_balance`` the film's
+    temperature is found first (:mod:`pistondyn.thermal`: one settled cycle per trial
+    temperature) and the result is the cycle at it, :attr:`Result.film_balance` saying how.
     """
     case = Case() if case is None else case
     if not isinstance(case, Case):
@@ -95,6 +98,9 @@ def simulate(
             "Case.from_dict(data))",
         )
     workers = thread_count(threads)
+    if case.thermal.film_balance != "none":
+        # Each evaluation of the balance is one settled cycle at a trial film temperature.
+        return solve_film_balance(case, lambda c: simulate(c, progress, workers))
     t0 = time.perf_counter()
     n = case.numerics
     result = settle_case(case, progress)
