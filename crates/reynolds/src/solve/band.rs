@@ -108,18 +108,7 @@ impl BandSolver {
     }
 
     fn check(&self, len: usize) -> Result<()> {
-        if !self.factorized {
-            return Err(Error::Internal(
-                "solve called before a successful factorisation".into(),
-            ));
-        }
-        if len != self.n {
-            return Err(Error::Internal(format!(
-                "right-hand side has {len} entries, expected {}",
-                self.n
-            )));
-        }
-        Ok(())
+        super::check_solve(self.factorized, self.n, len)
     }
 
     fn substitute(&self, x: &mut [f64]) {

@@ -105,6 +105,22 @@ impl Method {
     }
 }
 
+/// A band solver's guard before a solve: factorised, and a right-hand side of its size
+/// (a failure is a bug of the caller, `Error::Internal`).
+pub(crate) fn check_solve(factorized: bool, n: usize, len: usize) -> Result<()> {
+    if !factorized {
+        return Err(Error::Internal(
+            "solve called before a successful factorisation".into(),
+        ));
+    }
+    if len != n {
+        return Err(Error::Internal(format!(
+            "right-hand side has {len} entries, expected {n}"
+        )));
+    }
+    Ok(())
+}
+
 /// `Error::TooLarge` when `bytes` exceeds `limit`.
 pub(crate) fn check_memory(
     grid: Grid,
