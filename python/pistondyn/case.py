@@ -372,8 +372,9 @@ class Skirt(_Section):
     """The skirt as machined: the gap is ``h = C − e(z) cos θ + δ(z) + δ₂ cos 2θ``.
 
     ``δ(z)`` (m) is the radial deviation from the nominal radius, positive where the skirt
-    is smaller (more clearance), ``z`` from the crown; a barrel and a taper add up, or a
-    measured ``profile_table`` replaces both. ``δ₂`` (``ovality``, m) adds clearance on the
+    is smaller (more clearance), ``z`` from the crown; a barrel, a taper and linear edge
+    reliefs at the crown and the skirt bottom add up, or a measured ``profile_table``
+    replaces them all. ``δ₂`` (``ovality``, m) adds clearance on the
     thrust axis (θ = 0, π) and takes it at 90°. Every term is even in θ, so the half-ring
     kernel applies. All zero (the default): the straight, round skirt, solved exactly as
     without a profile."""
@@ -404,6 +405,30 @@ class Skirt(_Section):
         Rule(_profile_table, _PROFILE_TEXT),
     )
     ovality: float = spec(0.0, "m", "ovality δ₂ (more clearance on the thrust axis)", _DEVIATION)
+    crown_relief_depth: float = spec(
+        0.0,
+        "m",
+        "edge relief at the crown: deviation at the crown edge, falling linearly to 0 at "
+        "crown_relief_length",
+        within(0.0, MAX_DEVIATION),
+    )
+    """m, >= 0. A machined edge break (a chamfer or a turned relief) adds
+    ``d (1 − z/l)`` for ``z < l`` to the barrel and the taper. The crown's edge is where a
+    mass-conserving film gathers its load against the wall: a sharp edge (the default) makes
+    that answer depend on how the grid resolves it (docs/validation.md)."""
+    crown_relief_length: float = spec(
+        1e-3, "m", "edge relief at the crown: its axial length l", within(1e-6, 2.0)
+    )
+    bottom_relief_depth: float = spec(
+        0.0,
+        "m",
+        "edge relief at the skirt bottom: deviation at the bottom edge, falling linearly to 0 "
+        "bottom_relief_length above it",
+        within(0.0, MAX_DEVIATION),
+    )
+    bottom_relief_length: float = spec(
+        1e-3, "m", "edge relief at the skirt bottom: its axial length", within(1e-6, 2.0)
+    )
 
 
 @dataclass(frozen=True)
@@ -1563,13 +1588,19 @@ class Case:
     def _check_skirt(self) -> None:
         sk, p = self.skirt, self.piston
         if sk.profile_table is not None:
-            for name in ("barrel_height", "taper_crown", "taper_bottom"):
+            for name in (
+                "barrel_height",
+                "taper_crown",
+                "taper_bottom",
+                "crown_relief_depth",
+                "bottom_relief_depth",
+            ):
                 if getattr(sk, name) != 0.0:
                     raise CaseError(
                         f"skirt.{name}",
                         getattr(sk, name),
-                        "a measured skirt.profile_table replaces the barrel and the taper: "
-                        "leave it 0",
+                        "a measured skirt.profile_table replaces the barrel, the taper and "
+                        "the edge reliefs: leave it 0",
                     )
             z0, z1 = sk.profile_table[0][0], sk.profile_table[-1][0]
             tol = 1e-9 * p.length
@@ -1578,6 +1609,22 @@ class Case:
                     "skirt.profile_table",
                     sk.profile_table,
                     f"must run from z = 0 (the crown) to z = piston.length = {p.length}",
+                )
+        reliefs = sk.crown_relief_length + sk.bottom_relief_length
+        if sk.crown_relief_depth and sk.bottom_relief_depth and reliefs > p.length:
+            raise CaseError(
+                "skirt.bottom_relief_length",
+                sk.bottom_relief_length,
+                f"the two edge reliefs overlap: crown_relief_length + bottom_relief_length = "
+                f"{reliefs:g} m must be <= piston.length = {p.length}",
+            )
+        for edge in ("crown", "bottom"):
+            length = getattr(sk, f"{edge}_relief_length")
+            if getattr(sk, f"{edge}_relief_depth") and length > p.length:
+                raise CaseError(
+                    f"skirt.{edge}_relief_length",
+                    length,
+                    f"must be <= piston.length = {p.length}",
                 )
         if sk.barrel_crest is not None and sk.barrel_crest > p.length:
             raise CaseError(
@@ -1657,7 +1704,8 @@ class Case:
             if all(d == 0.0 for _, d in sk.profile_table):
                 return None
             return [(float(z), float(d)) for z, d in sk.profile_table]
-        if sk.barrel_height == 0.0 and sk.taper_crown == 0.0 and sk.taper_bottom == 0.0:
+        shapes = (sk.barrel_height, sk.taper_crown, sk.taper_bottom)
+        if all(v == 0.0 for v in shapes) and not sk.crown_relief_depth + sk.bottom_relief_depth:
             return None
         crest = 0.5 * length if sk.barrel_crest is None else sk.barrel_crest
         zs = (
@@ -1666,10 +1714,21 @@ class Case:
             else np.array([0.0, length])
         )
         zs = np.unique(np.append(zs, crest if sk.barrel_height else []))
+        # The reliefs' ends are nodes of the table (each relief is linear in between).
+        top_end = sk.crown_relief_length if sk.crown_relief_depth else None
+        bottom_end = length - sk.bottom_relief_length if sk.bottom_relief_depth else None
+        zs = np.unique(np.append(zs, [z for z in (top_end, bottom_end) if z is not None]))
         reach = max(crest, length - crest)
         barrel = sk.barrel_height * ((zs - crest) / reach) ** 2
         taper = sk.taper_crown + (sk.taper_bottom - sk.taper_crown) * zs / length
-        return [(float(z), float(d)) for z, d in zip(zs, barrel + taper, strict=True)]
+        relief = np.zeros_like(zs)
+        if top_end is not None:
+            relief += sk.crown_relief_depth * np.clip(1.0 - zs / top_end, 0.0, None)
+        if bottom_end is not None:
+            up = (zs - bottom_end) / sk.bottom_relief_length
+            relief += sk.bottom_relief_depth * np.clip(up, 0.0, None)
+        dev = barrel + taper + relief
+        return [(float(z), float(d)) for z, d in zip(zs, dev, strict=True)]
 
     def deviation(self, z: Any) -> Any:
         """``δ(z)`` (m) of :meth:`profile` at ``z`` (m below the crown), linear between its
