@@ -11,7 +11,7 @@ import pytest
 
 import pistondyn
 from conftest import film_inputs
-from pistondyn import Case, CaseError, FilmSolver, simulate
+from pistondyn import Case, CaseError, ContactError, FilmSolver, simulate
 from pistondyn.case import BARREL_SEGMENTS
 from pistondyn.simulate import make_stepper
 
@@ -213,3 +213,27 @@ def test_a_barrel_settles_and_its_wedge_carries_the_piston_more_centrally() -> N
     # leakage (∝ h³); see docs/validation.md for the numbers.
     assert b.film_friction_power < s.film_friction_power
     assert b.oil_leakage > s.oil_leakage
+
+
+def test_a_barrel_gives_the_skirt_bottom_room_beyond_the_clearance() -> None:
+    """The wall at the skirt bottom is where C + δ(L) closes, not C: a 2 µm barrel lets
+    e_bottom reach 1.4 C (5.6 µm of a 6 µm gap) and stops a start beyond 6 µm, naming where."""
+    from pistondyn.cycle_map import CaseMap
+
+    case = Case().replace({"skirt.barrel_height": 2e-6, "numerics.n_theta": 24, "numerics.n_z": 8})
+    gap = case.piston.clearance + 2e-6
+    out = CaseMap(case).run((0.0, 0.93 * gap, 0.0, 0.0), steps=2)
+    assert np.all(np.isfinite(out["e_bottom"]))
+    with pytest.raises(ContactError) as info:
+        CaseMap(case).run((0.0, 1.001 * gap, 0.0, 0.0), steps=2)
+    # Where the axis comes nearest the barrel, written out: e(z) = 1.001 gap z/L against
+    # C + 2 µm ((z − L/2)/(L/2))², on a fine grid (the table's chords are L/256 apart).
+    length = case.piston.length
+    z = np.linspace(0.0, length, 100001)
+    e = 1.001 * gap * z / length
+    room = case.piston.clearance + 2e-6 * ((z - length / 2) / (length / 2)) ** 2
+    k = int(np.argmax(e / room))
+    assert info.value.z == pytest.approx(z[k], abs=length / 256)
+    # The kernel's gap is the tabulated barrel, sampled at the table's nodes: 0.2 nm here.
+    assert info.value.h_min == pytest.approx(room[k] - e[k], abs=5e-10)
+    assert info.value.h_min < 0.0

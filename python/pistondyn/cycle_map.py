@@ -26,6 +26,7 @@ from pistondyn.errors import ContactError
 from pistondyn.kinematics import Drive, drive
 from pistondyn.series import KEPT, KERNEL
 from pistondyn.settle import State, Where
+from pistondyn.walls import wall_point, wall_reach
 
 Array = npt.NDArray[np.float64]
 
@@ -203,16 +204,19 @@ class CaseMap:
         return done
 
     def _check_start(self, state: State) -> None:
-        c = self.case.piston.clearance
-        for name, e, z in (
-            ("e_top", state[0], 0.0),
-            ("e_bottom", state[1], self.case.piston.length),
-        ):
-            if abs(e) >= c:
-                raise ContactError(
-                    f"the piston starts the cycle at the wall ({name} = {e:.4e} m, "
-                    f"clearance {c:.4e} m)",
-                    crank_angle=0.0,
-                    z=z,
-                    h_min=c - abs(e),
-                )
+        # The wall is where the gap on the thrust axis, C + δ(z) + δ₂, closes: a barrel or
+        # an edge relief gives the skirt's ends more room than the clearance.
+        x = (state[0], state[1])
+        if float(wall_reach(self.case)(np.array(x))[0]) >= 1.0:
+            z, _ = wall_point(self.case, x)
+            p = self.case.piston
+            e = x[0] + (x[1] - x[0]) * z / p.length
+            gap = p.clearance + float(self.case.deviation(z)) + self.case.skirt.ovality
+            raise ContactError(
+                f"the piston starts the cycle at the wall (e = {e:.4e} m at {z * 1e3:.3g} mm "
+                f"below the crown, where the gap on the thrust axis is {gap:.4e} m; "
+                f"e_top = {x[0]:.4e} m, e_bottom = {x[1]:.4e} m)",
+                crank_angle=0.0,
+                z=z,
+                h_min=gap - abs(e),
+            )

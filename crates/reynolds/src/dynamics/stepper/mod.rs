@@ -261,11 +261,24 @@ impl Stepper {
         finite("e_bottom", s.e_bottom)?;
         finite("v_top", s.v_top)?;
         finite("v_bottom", s.v_bottom)?;
-        let c = self.params.clearance;
-        for (name, e) in [("e_top", s.e_top), ("e_bottom", s.e_bottom)] {
-            if e.abs() >= c {
-                return Err(invalid(name, e, &format!("|e| must be < clearance = {c}")));
-            }
+        // The gap C − e(z) cos θ + δ(z) + δ₂ cos 2θ over the whole piston: a barrel or an
+        // edge relief gives the skirt's ends room beyond the clearance.
+        let length = self.params.length;
+        let (h_min, z) = self.film_at(&s, length).min_film();
+        if h_min.is_nan() || h_min <= 0.0 {
+            let (name, e) = if z < 0.5 * length {
+                ("e_top", s.e_top)
+            } else {
+                ("e_bottom", s.e_bottom)
+            };
+            return Err(invalid(
+                name,
+                e,
+                &format!(
+                    "leaves no film at {z} m below the crown (h_min = {h_min} m): the \
+                     positions must leave a gap on the whole piston"
+                ),
+            ));
         }
         if let Some(mut c) = self.content.take() {
             let (old, new) = (
