@@ -25,6 +25,7 @@ __all__ = [
     "PistondynError",
     "Stepper",
     "__version__",
+    "asperity_pressure",
 ]
 
 __version__: str
@@ -34,6 +35,26 @@ DEFAULT_N_Z: int
 """Default film grid nodes along the wetted band (16)."""
 STEP_OUTPUTS: list[str]
 """Names of the per-step series ``Stepper.step``/``run`` return, in the kernel's order."""
+
+def asperity_pressure(
+    film: npt.ArrayLike,
+    *,
+    roughness: float,
+    asperity_density: float,
+    asperity_ratio: float,
+    modulus: float,
+    model: Literal["gaussian", "hu_fit"],
+    friction_coefficient: float = 0.0,
+) -> npt.NDArray[np.float64]:
+    """The kernel's asperity contact pressure ``p_c(h)`` (Pa, ``>= 0``, pressing the piston
+    and the bore apart) at each film thickness of ``film`` (m, any shape; the result has
+    its shape): the law the stepper's contact loads integrate, node by node (the wear map,
+    ``Result.wear_map``). The keywords are ``Stepper``'s ``asperity`` mapping
+    (``Contact.asperity()``): ``roughness`` σ (m), ``asperity_density`` ηβσ,
+    ``asperity_ratio`` σ/β, ``modulus`` E′ (Pa, ``2/E′ = Σ(1−ν²)/E``), ``model`` the law
+    ``F(λ)``; ``friction_coefficient`` is checked but does not enter. Zero from the onset up
+    (``4σ`` for ``"hu_fit"``, ``7σ`` for ``"gaussian"``); defined for ``h <= 0``. Raises
+    ``CaseError`` naming the argument (``film`` when a thickness is not finite)."""
 
 @final
 class FilmSolution:

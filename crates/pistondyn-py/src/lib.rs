@@ -6,6 +6,8 @@ mod error;
 mod film;
 mod stepper;
 
+use numpy::ndarray::ArrayD;
+use numpy::{AllowTypeChange, PyArrayDyn, PyArrayLikeDyn};
 use pyo3::prelude::*;
 use reynolds::{Grid, StepOutput};
 
@@ -13,9 +15,40 @@ use reynolds::{Grid, StepOutput};
 // Python's signature shows them); they must be the kernel's defaults.
 const _: () = assert!(Grid::DEFAULT_THETA == 48 && Grid::DEFAULT_Z == 16);
 
+/// The kernel's nodal asperity contact pressure `p_c(h)` (Pa) of an array of film
+/// thicknesses (m), any shape (see `_core.pyi`): the one contact law, for the wear map.
+#[pyfunction]
+#[pyo3(signature = (film, *, roughness, asperity_density, asperity_ratio, modulus, model, friction_coefficient=0.0))]
+fn asperity_pressure<'py>(
+    py: Python<'py>,
+    film: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    roughness: f64,
+    asperity_density: f64,
+    asperity_ratio: f64,
+    modulus: f64,
+    model: &str,
+    friction_coefficient: f64,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let asp = reynolds::Asperity {
+        roughness,
+        density: asperity_density,
+        ratio: asperity_ratio,
+        modulus,
+        friction: friction_coefficient,
+        model: model.parse().map_err(error::to_py)?,
+    };
+    let h = film.as_array();
+    let shape = h.shape().to_vec();
+    let values: Vec<f64> = h.iter().copied().collect();
+    let p = py.detach(|| asp.pressures(&values)).map_err(error::to_py)?;
+    let out = ArrayD::from_shape_vec(shape, p).map_err(error::internal)?;
+    Ok(PyArrayDyn::from_owned_array(py, out))
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<film::PyFilmSolver>()?;
+    m.add_function(wrap_pyfunction!(asperity_pressure, m)?)?;
     m.add_class::<film::FilmSolution>()?;
     m.add_class::<stepper::PyStepper>()?;
     m.add("STEP_OUTPUTS", StepOutput::FIELDS.to_vec())?;

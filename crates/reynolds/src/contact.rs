@@ -138,6 +138,24 @@ impl Asperity {
         }
     }
 
+    /// The nodal contact pressure `p_c(h)` (Pa) of each film thickness in `film` (m), by
+    /// [`Asperity::pressure`]: the law the loads integrate, for a caller that needs it node
+    /// by node (the wear map, `pistondyn.Result.wear_map`). Validates the model first; a
+    /// non-finite thickness is an error (`film`), a thickness at or below zero is not (the
+    /// Gaussian law is defined there, the fit continued).
+    pub fn pressures(&self, film: &[f64]) -> Result<Vec<f64>> {
+        self.validate()?;
+        film.iter()
+            .map(|&h| {
+                if h.is_finite() {
+                    Ok(self.pressure(h))
+                } else {
+                    Err(invalid("film", h, "every film thickness must be finite"))
+                }
+            })
+            .collect()
+    }
+
     /// Boundary shear on the piston per unit contact pressure, `−f_b tanh(U/U₀)` (-).
     pub fn shear_factor(&self, sliding_speed: f64) -> f64 {
         -self.friction * (sliding_speed / Self::U0).tanh()

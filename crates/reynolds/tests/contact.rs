@@ -166,3 +166,51 @@ fn gaussian_load_derivatives_match_differences() {
     let hu = asperity(AsperityModel::HuFit).loads(&inp, &Stencil::new(g, &inp));
     assert_eq!(hu.normal_load, 0.0);
 }
+
+#[test]
+fn nodal_pressures_are_the_law_of_the_loads_and_refuse_non_finite_films() {
+    // The wear map's nodal pressures: each one K E* F(λ) with F by the independent Simpson
+    // rule (Gaussian, 1e-9 relative: the table's 1.4e-11 with margin), zero from the onset.
+    let a = asperity(AsperityModel::Gaussian);
+    let sigma = a.roughness;
+    let lambdas = [-1.0, 0.0, 0.5, 1.0, 2.0, 3.0, 4.5, 6.5, 7.0, 8.0];
+    let film: Vec<f64> = lambdas.iter().map(|l| l * sigma).collect();
+    let p = a.pressures(&film).unwrap();
+    let k_e = 16.0 * std::f64::consts::SQRT_2 / 15.0
+        * std::f64::consts::PI
+        * 0.04_f64.powi(2)
+        * 0.001_f64.sqrt()
+        * 0.5e11;
+    for (l, got) in lambdas.iter().zip(&p) {
+        if *l >= gaussian::CUTOFF {
+            assert_eq!(*got, 0.0, "λ = {l}");
+        } else {
+            let want = k_e * f_simpson(2.5, *l);
+            assert!(
+                (got / want - 1.0).abs() < 1e-9,
+                "λ = {l}: {got} against {want}"
+            );
+        }
+    }
+    // The fit: A (4 − λ)^Z below 4, zero from 4 on.
+    let hu = asperity(AsperityModel::HuFit);
+    let q = hu.pressures(&film).unwrap();
+    for (l, got) in lambdas.iter().zip(&q) {
+        let want = if *l < 4.0 {
+            k_e * 4.4086e-5 * (4.0 - l).powf(6.804)
+        } else {
+            0.0
+        };
+        assert!(
+            (got - want).abs() <= 1e-12 * want,
+            "λ = {l}: {got} against {want}"
+        );
+    }
+    for bad in [f64::NAN, f64::INFINITY] {
+        let err = a.pressures(&[sigma, bad]).unwrap_err();
+        assert!(err.to_string().starts_with("film = "), "{err}");
+    }
+    let mut wrong = a;
+    wrong.roughness = -1.0;
+    assert!(wrong.pressures(&film).is_err());
+}
