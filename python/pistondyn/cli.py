@@ -40,6 +40,9 @@ FIGURES = {
     "cylinder_pressure.png": "pressure_figure",
     "film_maps.png": "film_maps_figure",
 }
+WEAR_FIGURE = "wear_map.png"
+"""Written beside :data:`FIGURES` when the cycle has asperity contact
+(:func:`pistondyn.plot.wear_map_figure`)."""
 
 
 def _load_case(path: str | None) -> Case:
@@ -159,6 +162,14 @@ def write_run(r: Result, out: Path, film_angle: float | None = None) -> list[Pat
             fig = getattr(plot, fn)(r)
         fig.savefig(out / name, dpi=110)
         pngs.append(out / name)
+    # Where the wear falls, when the cycle has asperity contact (else no figure, and none
+    # left over from an earlier run into the same folder).
+    wear = out / WEAR_FIGURE
+    if r.summary.contact_ranges:
+        plot.wear_map_figure(r).savefig(wear, dpi=110)
+        pngs.append(wear)
+    else:
+        wear.unlink(missing_ok=True)
     return pngs
 
 

@@ -22,7 +22,7 @@ from matplotlib.figure import Figure
 
 from pistondyn import units
 from pistondyn.case import Case
-from pistondyn.result import Result, Summary
+from pistondyn.result import Result, Summary, WearMap
 
 Array = npt.NDArray[np.float64]
 
@@ -512,3 +512,63 @@ def _finite_number(v: Any) -> bool:
         return math.isfinite(float(v))
     except (TypeError, ValueError):
         return False
+
+
+def wear_map_figure(r: Result, wear: WearMap | None = None) -> Figure:
+    """Where on the skirt the cycle's Archard wear load falls (:meth:`Result.wear_map`, or
+    ``wear`` when already computed): ``∫ p_c |U| dt`` per unit skirt area over the cycle
+    (N/m per cycle, engineering-scaled) over the angle from the thrust side and the distance
+    below the crown, one cell per film node; the title gives the cycle's total
+    (:attr:`Summary.wear_load`) and the peak's place. A cycle without contact shows an
+    empty map and says so."""
+    wm = r.wear_map() if wear is None else wear
+    # The thrust side (θ = 0) in the middle, from −180° to 180° (the anti-thrust side at
+    # both edges): a patch around the thrust axis stays in one piece.
+    n = len(wm.theta)
+    shift = n // 2
+    theta = np.degrees(np.roll(wm.theta, shift))
+    theta[:shift] -= 360.0
+    load = np.roll(wm.load, shift, axis=0)
+    # The anti-thrust cell at both edges (θ = −180° is +180°), each showing its half.
+    theta = np.append(theta, 180.0)
+    load = np.vstack([load, load[:1]])
+    z_mm = wm.z * 1e3
+    # Cell edges halfway between nodes (the band's two ends at its end nodes).
+    dth = 360.0 / n
+    t_edges = np.append(theta - 0.5 * dth, theta[-1] + 0.5 * dth)
+    z_mid = 0.5 * (z_mm[1:] + z_mm[:-1])
+    z_edges = np.concatenate([[z_mm[0]], z_mid, [z_mm[-1]]])
+    peak = float(np.max(wm.load))
+    # Engineering scale of N/m (not one of units.engineering's prefixable units).
+    scale, prefix = 1.0, ""
+    if peak > 0:
+        exp = min(max(3 * math.floor(math.log10(peak) / 3 + 1e-9), -9), 9)
+        scale = 10.0 ** (-exp)
+        prefix = {-9: "n", -6: "µ", -3: "m", 0: "", 3: "k", 6: "M", 9: "G"}[exp]
+    fig = Figure(figsize=(8.4, 4.6), layout="constrained")
+    ax = fig.add_subplot(1, 1, 1)
+    mesh = ax.pcolormesh(
+        t_edges, z_edges, (load * scale).T, cmap="inferno", shading="flat", vmin=0.0
+    )
+    fig.colorbar(mesh, ax=ax, label=f"wear load per unit area ∫ p_c |U| dt ({prefix}N/m per cycle)")
+    ax.set_xlabel("angle from the thrust side θ (°)")
+    ax.set_xticks([-180, -90, 0, 90, 180])
+    ax.set_xticklabels(["−180\nanti-thrust", "−90", "0\nthrust", "90", "180\nanti-thrust"])
+    ax.set_xlim(-180.0, 180.0)
+    ax.set_ylabel("distance below the crown z (mm)")
+    ax.set_ylim(z_edges[-1], z_edges[0])
+    total = units.BY_NAME["wear_load"]
+    if peak > 0:
+        _, t_pk, z_pk = wm.peak()
+        where = (
+            f"peak {peak * scale:.3g} {prefix}N/m at θ = {math.degrees(t_pk):.0f}°, "
+            f"z = {z_pk * 1e3:.1f} mm"
+        )
+    else:
+        where = "no asperity contact over the cycle"
+    ax.set_title(
+        f"Archard wear over the skirt ({cycle_words(r)}): {total.format(r.summary.wear_load)} "
+        f"per cycle\n{where}",
+        fontsize="medium",
+    )
+    return fig

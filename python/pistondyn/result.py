@@ -164,6 +164,13 @@ class Summary:
     peak_contact_normal_load: float
     """Largest total asperity normal load ``W_c = ∫∫ p_c dA`` over the cycle (N, ``>= 0``):
     the pressure on opposite sides of the ring adds up here and cancels in ``F_c``."""
+    wear_load: float
+    """The Archard wear load of the cycle, ``∫∫∫ p_c |U| dA dt`` (N·m per cycle, ``>= 0``):
+    the asperity contact pressure times the sliding distance, over the skirt and the
+    cycle (Archard's law makes the worn volume per cycle ``k/H`` times it, with the wear
+    coefficient ``k`` and the hardness ``H``). The kernel's total asperity normal load
+    ``W_c`` of each recorded step times that step's ``|U| Δt``, summed over the cycle
+    (:func:`wear_load`); :meth:`Result.wear_map` says where on the skirt it falls."""
     min_lambda: float
     """Smallest ``λ = h_min/σ`` over the cycle (asperities touch below 4)."""
     peak_lateral_energy: float
@@ -425,6 +432,104 @@ def indicated_power(r: Result) -> float:
     return -work * c.operating.speed
 
 
+def wear_load(r: Result) -> float:
+    """The Archard wear load of ``r``'s cycle, ``∫∫∫ p_c |U| dA dt`` (N·m per cycle):
+    ``Σ_k W_c,k |U_k| Δt`` over the recorded steps, with ``W_c,k`` the kernel's total
+    asperity normal load of step ``k`` (its film at the step's held positions, trapezoid in
+    ``z``, rectangle in θ) and ``U_k`` the step's sliding speed (its end's, the speed the
+    kernel's boundary friction of the step uses; ``Δt = 1/(f · steps)``): the rule of the
+    boundary friction power, ``Σ |F_fc U| Δt`` (docs/theory.md, "Wear")."""
+    dt = 1.0 / (r.case.operating.speed * len(r.crank_angle))
+    load = np.asarray(r.contact_normal_load, dtype=np.float64)
+    return float(np.sum(load * np.abs(r.velocity))) * dt
+
+
+@dataclass(frozen=True)
+class WearMap:
+    """Where on the skirt the Archard wear load of a cycle falls (:meth:`Result.wear_map`).
+
+    ``load[i, j]`` is ``∫ p_c |U| dt`` over the cycle at the skirt point ``(theta[i],
+    z[j])`` (N/m per cycle: Pa of contact pressure times m of sliding, per m² of skirt);
+    :meth:`integral` over the skirt is :attr:`Summary.wear_load`."""
+
+    theta: Array
+    """Angles of the nodes (rad, ``2π i/n_theta``): 0 on the thrust side (``+x``), π on the
+    anti-thrust side."""
+    z: Array
+    """Distance of the nodes below the crown (m, ``n_z`` nodes evenly over the longest
+    wetted band of the cycle, ``min(L, bore.length)``): points of the piston, not of the
+    bore."""
+    load: Array
+    """``∫ p_c |U| dt`` per unit skirt area over the cycle (N/m per cycle, ``>= 0``),
+    ``(n_theta, n_z)``."""
+    radius: float
+    """The piston's radius (m), for the skirt's area element ``R dθ dz``."""
+
+    def integral(self) -> float:
+        """``∫∫ load dA`` (N·m per cycle), with the kernel's rule: the rectangle rule
+        around the ring, the trapezoid rule along ``z``."""
+        dz = float(self.z[1] - self.z[0])
+        rows = np.full(len(self.z), dz)
+        rows[[0, -1]] *= 0.5
+        dtheta = 2.0 * math.pi / len(self.theta)
+        return float(np.sum(self.load * rows[None, :])) * self.radius * dtheta
+
+    def peak(self) -> tuple[float, float, float]:
+        """``(load, theta, z)`` of the node with the largest wear load (N/m, rad, m)."""
+        i, j = np.unravel_index(int(np.argmax(self.load)), self.load.shape)
+        return float(self.load[i, j]), float(self.theta[i]), float(self.z[j])
+
+
+def wear_map_of(
+    films: list[tuple[Array, Array]],
+    weights: Array,
+    asperity: dict[str, float | str],
+    theta: Array,
+    radius: float,
+    length: float,
+) -> WearMap:
+    """The :class:`WearMap` of a cycle's steps: ``films[k]`` the band's node positions
+    ``z`` (m, ``(n_z,)``) and film ``(n_theta, n_z)`` (m) of step ``k``, ``weights[k]`` its
+    ``|U_k| Δt`` (m), ``asperity`` the kernel's contact law (:meth:`Contact.asperity`),
+    ``length`` the longest band (m), on which the map's ``n_z`` nodes lie.
+
+    Each step's nodal contact pressure is the kernel's (``_core.asperity_pressure``). A step
+    whose band is the longest adds ``p_c |U| Δt`` at each node; on a shorter band (the skirt
+    partly below the bore) each node's share, ``p_c |U| Δt`` times its trapezoid length,
+    is split between the two map nodes around it in the proportions of linear interpolation
+    and divided by their trapezoid lengths: the integral over the skirt is kept exactly, the
+    shape to one map cell."""
+    from pistondyn import _core
+
+    n_z = films[0][1].shape[1] if films else 2
+    z_map = np.linspace(0.0, length, n_z)
+    cell = length / (n_z - 1)
+    rows = np.full(n_z, cell)
+    rows[[0, -1]] *= 0.5
+    load = np.zeros((len(theta), n_z))
+    for (z, film), w in zip(films, weights, strict=True):
+        if w == 0.0:
+            continue
+        p_c = _core.asperity_pressure(film, **asperity)  # type: ignore[arg-type]
+        if not np.any(p_c):
+            continue
+        if z[-1] == length:
+            load += p_c * w
+            continue
+        dz = float(z[1] - z[0])
+        share = np.full(len(z), dz)
+        share[[0, -1]] *= 0.5
+        mass = p_c * (w * share)[None, :]
+        x = z / cell
+        m = np.minimum(np.floor(x).astype(int), n_z - 2)
+        s = x - m
+        acc = np.zeros_like(load)
+        np.add.at(acc.T, m, (mass * (1.0 - s)[None, :]).T)
+        np.add.at(acc.T, m + 1, (mass * s[None, :]).T)
+        load += acc / rows[None, :]
+    return WearMap(theta=np.asarray(theta, dtype=np.float64), z=z_map, load=load, radius=radius)
+
+
 def lateral_energy_terms(r: Result) -> dict[str, float]:
     """The energy balance of the lateral motion over ``r``'s cycle (J), as the
     :class:`Summary` fields ``lateral_work_*``, ``lateral_kinetic_energy_change``,
@@ -621,6 +726,7 @@ class Result:
             boundary_friction_power=float(np.mean(self.boundary_friction_power)),
             peak_contact_force=float(np.max(np.abs(self.contact_force))),
             peak_contact_normal_load=float(np.max(self.contact_normal_load)),
+            wear_load=wear_load(self),
             min_lambda=float(np.min(self.min_lambda)),
             peak_lateral_energy=float(kinetic[j]),
             peak_lateral_energy_angle=float(self.crank_angle[j]),
@@ -703,6 +809,57 @@ class Result:
         velocities it solved for; the cycle is rerun from :attr:`start_state` (and
         :attr:`start_content`) up to step ``k``."""
         return replay_film(self.case, self.start_state, self.start_content, k)
+
+    def wear_map(self) -> WearMap:
+        """Where on the skirt the cycle's Archard wear load :attr:`Summary.wear_load` falls:
+        ``∫ p_c |U| dt`` per unit skirt area over the cycle (N/m per cycle) on the film's
+        ``n_theta`` angles and ``n_z`` points evenly over the longest wetted band (in the
+        piston's frame, below the crown), zero where the film stayed thicker than the
+        contact onset. The cycle is rerun from :attr:`start_state` (and
+        :attr:`start_content`) step by step; each step's film (the positions held at its
+        start, as for its loads) gives the kernel's nodal contact pressure, weighted by the
+        step's ``|U| Δt`` (its end's sliding speed, as for :func:`wear_load`):
+        :func:`wear_map_of` has the rule, :meth:`WearMap.integral` equals the summary's
+        figure to round-off. Without an asperity model (``contact.model = "none"``) the
+        map is zero."""
+        from pistondyn.cycle_map import CaseMap
+
+        case = self.case
+        n = case.numerics
+        theta = 2.0 * math.pi * np.arange(n.n_theta) / n.n_theta
+        length = min(case.piston.length, case.bore.length)
+        asperity = case.contact.asperity()
+        if asperity is None:
+            return WearMap(theta, np.linspace(0.0, length, n.n_z), np.zeros((n.n_theta, n.n_z)),
+                           case.piston.radius)  # fmt: skip
+        if self.start_state is None:
+            raise ResultFileError("the result has no start_state (written by an older pistondyn)")
+        cmap = CaseMap(case)
+        d, st = cmap.drive, cmap.stepper
+        st.set_state(*self.start_state)
+        if cmap.jfo:
+            if self.start_content is None:
+                st.reset_content()
+            else:
+                st.set_content(self.start_content[0], self.start_content[1])
+        weights = np.abs(d.motion.velocity) * cmap.dt
+        films: list[tuple[Array, Array]] = []
+        for k in range(cmap.steps):
+            st.step(
+                crank_angle=float(cmap.phi[k]),
+                dt=cmap.dt,
+                sliding_speed=float(d.motion.velocity[k]),
+                band_end=float(d.band_end[k]),
+                p_top=float(d.cylinder_pressure[k]),
+                p_bottom=case.suction_pressure,
+                axial_force=float(d.axial_force[k]),
+                tan_beta=float(d.motion.tan_beta[k]),
+                displacement=float(d.motion.displacement[k]),
+            )
+            film = st.last_film()
+            assert film is not None  # a step has run
+            films.append((film["z"], film["film"]))
+        return wear_map_of(films, weights, asperity, theta, case.piston.radius, length)
 
     def to_dataframe(self) -> pd.DataFrame:
         """The per-step series as a DataFrame; column names carry SI units."""
