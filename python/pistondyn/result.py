@@ -495,10 +495,10 @@ def wear_map_of(
 
     Each step's nodal contact pressure is the kernel's (``_core.asperity_pressure``). A step
     whose band is the longest adds ``p_c |U| Δt`` at each node; on a shorter band (the skirt
-    partly below the bore) each node's share, ``p_c |U| Δt`` times its trapezoid length,
-    is split between the two map nodes around it in the proportions of linear interpolation
-    and divided by their trapezoid lengths: the integral over the skirt is kept exactly, the
-    shape to one map cell."""
+    partly below the bore) each band node's ``p_c |U| Δt`` is spread over its trapezoid
+    cell (half a cell at the band's ends: the kernel's rule) and each map node takes the
+    mean over its own cell: the integral over the skirt is kept exactly, a uniform
+    contact stays uniform, the shape is resolved to one map cell."""
     from pistondyn import _core
 
     n_z = films[0][1].shape[1] if films else 2
@@ -506,6 +506,8 @@ def wear_map_of(
     cell = length / (n_z - 1)
     rows = np.full(n_z, cell)
     rows[[0, -1]] *= 0.5
+    cells_lo = np.clip(z_map - 0.5 * cell, 0.0, length)
+    cells_hi = np.clip(z_map + 0.5 * cell, 0.0, length)
     load = np.zeros((len(theta), n_z))
     for (z, film), w in zip(films, weights, strict=True):
         if w == 0.0:
@@ -516,17 +518,15 @@ def wear_map_of(
         if z[-1] == length:
             load += p_c * w
             continue
-        dz = float(z[1] - z[0])
-        share = np.full(len(z), dz)
-        share[[0, -1]] *= 0.5
-        mass = p_c * (w * share)[None, :]
-        x = z / cell
-        m = np.minimum(np.floor(x).astype(int), n_z - 2)
-        s = x - m
-        acc = np.zeros_like(load)
-        np.add.at(acc.T, m, (mass * (1.0 - s)[None, :]).T)
-        np.add.at(acc.T, m + 1, (mass * s[None, :]).T)
-        load += acc / rows[None, :]
+        # Each band node's trapezoid cell, overlapped with the map nodes' cells.
+        half = 0.5 * float(z[1] - z[0])
+        lo, hi = np.clip(z - half, 0.0, z[-1]), np.clip(z + half, 0.0, z[-1])
+        overlap = np.clip(
+            np.minimum(hi[:, None], cells_hi[None, :]) - np.maximum(lo[:, None], cells_lo[None, :]),
+            0.0,
+            None,
+        )
+        load += (p_c * w) @ overlap / rows[None, :]
     return WearMap(theta=np.asarray(theta, dtype=np.float64), z=z_map, load=load, radius=radius)
 
 
