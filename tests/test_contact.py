@@ -34,6 +34,8 @@ MATERIALS = {
     "contact.modulus_2": 110e9,
     "contact.poisson_2": 0.26,
 }
+HU_FIT = {"contact.asperity_model": "hu_fit"}
+"""The Hu et al. fit, for the tests of its properties (the default law is the Gaussian)."""
 
 
 def hertz_modulus(e1: float, nu1: float, e2: float, nu2: float) -> float:
@@ -120,7 +122,7 @@ def kernel_contact_pressure(asperity: dict[str, float], gap: float) -> float:
 
 
 def test_materials_give_hertz_modulus_and_exclude_the_composite() -> None:
-    contact = Case().replace(MATERIALS).contact
+    contact = Case().replace({**MATERIALS, **HU_FIT}).contact
     e_star = hertz_modulus(70e9, 0.33, 110e9, 0.26)
     assert contact.contact_modulus == pytest.approx(e_star, rel=1e-15)
     asperity = contact.asperity()
@@ -165,7 +167,7 @@ def test_contact_pressure_from_the_materials_against_the_exact_greenwood_tripp_i
     # integral by 10.7, 7.7, 3.5, 1.7 and 9.2 % at λ = 0, 0.5, 1, 1.5, 2 (the exact values
     # 0.6166, 0.2404, 0.0806, 0.0229, 0.00542): tolerance 11 % below, none above. A
     # factor-2 error in the modulus convention (K E′ for K E*) would be +100 %.
-    contact = Case().replace(MATERIALS).contact
+    contact = Case().replace({**MATERIALS, **HU_FIT}).contact
     asperity = contact.asperity()
     assert asperity is not None
     gap = 4e-6
@@ -180,7 +182,7 @@ def test_contact_pressure_from_the_materials_against_the_exact_greenwood_tripp_i
 def test_the_fit_is_a_smooth_onset_not_a_light_contact_law() -> None:
     # docs/theory.md: beyond λ = 2 the fit falls away from the exact integral, 4× low at
     # λ = 3 (exact F = 1.71e-4, fit 4.41e-5: ratio 0.258), zero from λ = 4.
-    contact = Case().replace(MATERIALS).contact
+    contact = Case().replace({**MATERIALS, **HU_FIT}).contact
     asperity = contact.asperity()
     assert asperity is not None
     e_star = hertz_modulus(70e9, 0.33, 110e9, 0.26)
@@ -222,7 +224,7 @@ def test_a_parallel_piston_pressed_on_the_bore_rests_where_the_asperities_carry_
     # two materials, on the kernel's nodes (rectangle rule around the ring; along the band
     # p_c is constant, so ∫ dz = L).
     p = Case().piston
-    contact = Case().replace(MATERIALS).contact
+    contact = Case().replace({**MATERIALS, **HU_FIT}).contact
     side = 40.0  # N toward +x (thrust side)
     stepper = _core.Stepper(
         mass=p.mass,
@@ -328,14 +330,24 @@ def test_a_case_that_reached_the_wall_settles_in_contact(
     assert bare.status == "drifting"
 
 
-def test_the_contact_is_where_the_film_is_thinner_than_four_roughnesses(
-    edges: dict[str, Result],
+@pytest.mark.parametrize(("model", "onset"), [("hu_fit", 4.0), ("gaussian", 7.0)])
+def test_the_contact_is_where_the_film_is_thinner_than_the_onset(
+    edges: dict[str, Result], model: str, onset: float
 ) -> None:
-    r = edges["1 mPa·s oil"]
+    # The onset: 4σ for the fit, 7σ for the Gaussian table (the default law, the edges').
+    r = (
+        edges["1 mPa·s oil"]
+        if model == Case().contact.asperity_model
+        else quiet_simulate(
+            Case().replace({**COARSE, **EDGE_CASES["1 mPa·s oil"], "contact.asperity_model": model})
+        )
+    )
+    assert r.case.contact.asperity_model == model
     in_contact = (r.contact_force != 0) | (r.boundary_friction != 0)
-    # Contact loads come from nodes with h < 4σ; the exact minimum film may lie between
-    # nodes, so contact implies λ_min < 4 (not the reverse at every step).
-    assert np.all(r.min_lambda[in_contact] < 4)
+    # Contact loads come from nodes with h below the onset; the exact minimum film may lie
+    # between nodes, so contact implies λ_min below it (not the reverse at every step).
+    assert np.any(in_contact)
+    assert np.all(r.min_lambda[in_contact] < onset)
     assert r.summary.min_lambda == pytest.approx(float(np.min(r.min_film)) / 0.3e-6)
 
 
@@ -359,7 +371,9 @@ def test_where_the_asperities_cannot_hold_the_piston_it_drifts_in_contact(
     # depend on the grid.)
     # (The verdict check off: on the coarser 32×11 grid the jfo case settles, so its status
     # would be grid_dependent, tests/test_verdict.py; here it is the drift on this grid.)
-    r = quiet_simulate(Case().replace({**DEFAULT_GRID, **changes, "numerics.verdict_check": "off"}))
+    r = quiet_simulate(
+        Case().replace({**DEFAULT_GRID, **changes, **HU_FIT, "numerics.verdict_check": "off"})
+    )
     assert r.status == "drifting", r.message
     assert f"toward the {side} wall, crown first" in r.message
     s = r.summary
@@ -445,7 +459,9 @@ def test_a_looser_piston_slaps_harder() -> None:
 def test_summary_and_figures_report_contact(edges: dict[str, Result], tmp_path: object) -> None:
     from pathlib import Path
 
-    r = edges["−5 mm pin offset"]
+    # The fit's contact is over part of the cycle (the Gaussian law's, from λ = 7, over the
+    # whole of it): the ranges in degrees.
+    r = quiet_simulate(Case().replace({**COARSE, **EDGE_CASES["−5 mm pin offset"], **HU_FIT}))
     s = r.summary
     text = s.contact_text()
     assert "°" in text and "asperity contact at" in str(s)

@@ -289,6 +289,6 @@ def test_the_laws_differ_by_the_fit_error_and_the_field_is_checked() -> None:
     with pytest.raises(pistondyn.CaseError) as info:
         Case().replace({"contact.asperity_model": "exact"})
     assert info.value.field == "contact.asperity_model"
-    assert Case().contact.asperity_model == "hu_fit"
-    asp = Case().replace({"contact.asperity_model": "gaussian"}).contact.asperity()
-    assert asp is not None and asp["model"] == "gaussian"
+    assert Case().contact.asperity_model == "gaussian"
+    asp = Case().replace({"contact.asperity_model": "hu_fit"}).contact.asperity()
+    assert asp is not None and asp["model"] == "hu_fit"

@@ -218,8 +218,7 @@ def test_the_rule_of_the_map_keeps_the_integral_of_a_shorter_band() -> None:
     """``wear_map_of`` on made-up films: a uniform contact over a band 0.6 of the skirt,
     its integral kept (the band's area × p_c × w), uniform where the map's cells lie inside
     the band and zero past it."""
-    case = Case()
-    asperity = case.contact.asperity()
+    asperity = Case().replace({"contact.asperity_model": "hu_fit"}).contact.asperity()
     assert asperity is not None
     n_theta, n_z, length = 8, 9, 0.02
     theta = 2.0 * math.pi * np.arange(n_theta) / n_theta

@@ -596,13 +596,14 @@ class Oil(_Section):
 
 @dataclass(frozen=True)
 class Contact(_Section):
-    """Asperity contact where the film is thin (Greenwood–Tripp with the fit of Hu et al.
-    1994) and the boundary friction it brings.
+    """Asperity contact where the film is thin (Greenwood–Tripp: the exact integral of
+    Gaussian heights, or the fit of Hu et al. 1994) and the boundary friction it brings.
 
-    On the film's nodes, with ``λ = h/σ``: contact pressure ``p_c = K E* A (4 − λ)^6.804``
-    for ``λ < 4`` (``A = 4.4086e-5``; ``asperity_model = "hu_fit"``, the default) or
-    ``p_c = K E* F_{5/2}(λ)``, the exact Greenwood–Tripp integral of Gaussian heights
-    (``"gaussian"``: tabulated once, 1e-10 relative, zero from ``λ = 7``),
+    On the film's nodes, with ``λ = h/σ``: contact pressure ``p_c = K E* F_{5/2}(λ)``, the
+    exact Greenwood–Tripp integral of Gaussian heights (``asperity_model = "gaussian"``, the
+    default: tabulated once, 1e-10 relative, defined and rising below ``λ = 0``, zero from
+    ``λ = 7``) or ``p_c = K E* A (4 − λ)^6.804`` for ``λ < 4`` (``"hu_fit"``,
+    ``A = 4.4086e-5``: 2–11 % low for ``0 ≤ λ ≤ 2``, 4× low at ``λ = 3``),
     ``K = (16√2/15) π (ηβσ)² √(σ/β)``, and boundary shear
     ``τ_c = −f_b p_c tanh(U/1 mm/s)`` on the piston. ``E*`` is Greenwood–Tripp's (Hertz's)
     contact modulus, ``1/E* = Σ(1−ν²)/E``; the ``modulus`` field is the composite ``E′``
@@ -621,10 +622,10 @@ class Contact(_Section):
         one_of("greenwood_tripp", "none"),
     )
     asperity_model: AsperityModel = spec(
-        "hu_fit",
+        "gaussian",
         "-",
-        "Greenwood–Tripp's F(λ): 'hu_fit' (Hu et al. 1994, A(4 − λ)^6.804, continued below "
-        "λ = 0) or 'gaussian' (the exact F_5/2 of Gaussian asperity heights, zero from λ = 7)",
+        "Greenwood–Tripp's F(λ): 'gaussian' (the exact F_5/2 of Gaussian asperity heights, "
+        "zero from λ = 7) or 'hu_fit' (Hu et al. 1994, A(4 − λ)^6.804, continued below λ = 0)",
         one_of("hu_fit", "gaussian"),
     )
     roughness: float = spec(

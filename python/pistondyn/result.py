@@ -36,8 +36,9 @@ MAX_PLAUSIBLE_ECCENTRICITY = 0.95
 """A settled eccentricity above this (over C) is physically doubtful for the same reason."""
 MIXED_LUBRICATION_LAMBDA = 3.0
 """With asperity contact modelled: a settled minimum ``λ = h/σ`` below this is mixed
-lubrication (the asperities carry part of the side load; the Greenwood–Tripp fit used is
-4× low at λ = 3, docs/theory.md), a doubt on the film result."""
+lubrication (the asperities carry part of the side load; the Hu et al. fit,
+``contact.asperity_model = "hu_fit"``, is 4× low at λ = 3, docs/theory.md), a doubt on
+the film result."""
 MAX_BOUNDARY_FRICTION_SHARE = 0.01
 """With asperity contact modelled: boundary friction above this share of the friction power
 (``boundary_friction_power / friction_power``) is doubtful — the result then depends on the
@@ -172,7 +173,8 @@ class Summary:
     ``W_c`` of each recorded step times that step's ``|U| Δt``, summed over the cycle
     (:func:`wear_load`); :meth:`Result.wear_map` says where on the skirt it falls."""
     min_lambda: float
-    """Smallest ``λ = h_min/σ`` over the cycle (asperities touch below 4)."""
+    """Smallest ``λ = h_min/σ`` over the cycle (the asperities touch below 7 with the
+    default Gaussian law, below 4 with the Hu et al. fit)."""
     peak_lateral_energy: float
     """Largest lateral kinetic energy ``½ m ẋ_g² + ½ I_g α̇²`` over the cycle (J): the slap
     indicator."""

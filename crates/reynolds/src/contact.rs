@@ -1,11 +1,12 @@
-//! Asperity contact where the film is thin: Greenwood–Tripp with the curve fit of Hu et al.
-//! (1994), and boundary friction (docs/theory.md, "Asperity contact").
+//! Asperity contact where the film is thin: Greenwood–Tripp, with the exact integral of
+//! Gaussian asperity heights (the default) or the curve fit of Hu et al. (1994), and
+//! boundary friction (docs/theory.md, "Asperity contact").
 //!
 //! `p_c = K E* F(λ)`, `λ = h/σ`, with `K = (16√2/15) π (ηβσ)² √(σ/β)` and `F` one of
-//! (`AsperityModel`): Hu et al.'s fit `F(λ) = A (Ω − λ)^Z` for `λ < Ω` (else 0), continued
-//! below `λ = 0` as it stands; or the exact Greenwood–Tripp integral of Gaussian asperity
-//! heights, `F_{5/2}(λ) = (2π)^{-1/2} ∫_λ^∞ (s − λ)^{5/2} e^{−s²/2} ds`, defined and
-//! growing for every `λ` (tabulated once, see `gaussian`). `E*` is the contact modulus of Hertz theory,
+//! (`AsperityModel`): the exact Greenwood–Tripp integral of Gaussian asperity heights,
+//! `F_{5/2}(λ) = (2π)^{-1/2} ∫_λ^∞ (s − λ)^{5/2} e^{−s²/2} ds`, defined and growing for
+//! every `λ` (tabulated once, see `gaussian`; the default); or Hu et al.'s fit
+//! `F(λ) = A (Ω − λ)^Z` for `λ < Ω` (else 0), continued below `λ = 0` as it stands. `E*` is the contact modulus of Hertz theory,
 //! `1/E* = (1−ν₁²)/E₁ + (1−ν₂²)/E₂`, which is what Greenwood–Tripp's `K` pairs with; the
 //! composite modulus a user gives, `E′` with `2/E′ = (1−ν₁²)/E₁ + (1−ν₂²)/E₂`, is `2 E*`.
 
@@ -16,10 +17,11 @@ use crate::loads::{arc, trapezoid};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum AsperityModel {
     /// Hu et al. (1994): `A (Ω − λ)^Z` for `λ < Ω`, 0 above; not clamped below `λ = 0`.
-    #[default]
     HuFit,
     /// The exact `F_{5/2}(λ)` of Gaussian heights; 0 above `λ = gaussian::CUTOFF` (where
-    /// `F_{5/2}` is below 1e-15).
+    /// `F_{5/2}` is below 1e-15). The default: valid below `λ = 0` and above `λ = 2`,
+    /// where the fit is not (docs/validation.md, "The asperity law").
+    #[default]
     Gaussian,
 }
 
