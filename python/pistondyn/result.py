@@ -517,7 +517,7 @@ def wear_map_of(
         p_c = _core.asperity_pressure(film, **asperity)  # type: ignore[arg-type]
         if not np.any(p_c):
             continue
-        if z[-1] == length:
+        if abs(float(z[-1]) - length) <= 1e-12 * length:  # the band's nodes are the map's
             load += p_c * w
             continue
         # Each band node's trapezoid cell, overlapped with the map nodes' cells.
@@ -816,14 +816,14 @@ class Result:
         """Where on the skirt the cycle's Archard wear load :attr:`Summary.wear_load` falls:
         ``∫ p_c |U| dt`` per unit skirt area over the cycle (N/m per cycle) on the film's
         ``n_theta`` angles and ``n_z`` points evenly over the longest wetted band (in the
-        piston's frame, below the crown), zero where the film stayed thicker than the
-        contact onset. The cycle is rerun from :attr:`start_state` (and
-        :attr:`start_content`) step by step; each step's film (the positions held at its
-        start, as for its loads) gives the kernel's nodal contact pressure, weighted by the
-        step's ``|U| Δt`` (its end's sliding speed, as for :func:`wear_load`):
-        :func:`wear_map_of` has the rule, :meth:`WearMap.integral` equals the summary's
-        figure to round-off. Without an asperity model (``contact.model = "none"``) the
-        map is zero."""
+        piston's frame, below the crown), zero where the film stayed at or above the
+        contact onset (to one map cell where the band was shorter). The cycle is rerun
+        from :attr:`start_state` (and :attr:`start_content`) step by step; each step's
+        film (the positions held at its start, as for its loads) gives the kernel's nodal
+        contact pressure, weighted by the step's ``|U| Δt`` (its end's sliding speed, as
+        for :func:`wear_load`): :func:`wear_map_of` has the rule, :meth:`WearMap.integral`
+        equals the summary's figure to round-off. Without an asperity model
+        (``contact.model = "none"``) the map is zero."""
         from pistondyn.cycle_map import CaseMap
 
         case = self.case
