@@ -18,6 +18,7 @@ const _: () = assert!(Grid::DEFAULT_THETA == 48 && Grid::DEFAULT_Z == 16);
 /// The kernel's nodal asperity contact pressure `p_c(h)` (Pa) of an array of film
 /// thicknesses (m), any shape (see `_core.pyi`): the one contact law, for the wear map.
 #[pyfunction]
+#[allow(clippy::too_many_arguments)]
 #[pyo3(signature = (film, *, roughness, asperity_density, asperity_ratio, modulus, model, friction_coefficient=0.0))]
 fn asperity_pressure<'py>(
     py: Python<'py>,
