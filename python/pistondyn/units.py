@@ -87,7 +87,7 @@ SUMMARY: tuple[Quantity, ...] = (
              "peak_contact_force_N", "peak_contact_force_N"),
     Quantity("peak_contact_normal_load", "peak total normal contact load", "N", "N", 1.0,
              "peak_contact_normal_load_N", "peak_contact_normal_load_N"),
-    Quantity("wear_load", "Archard wear load per cycle (∫∫∫ p_c|U| dA dt)", "N·m", "mN·m",
+    Quantity("wear_load", "Archard wear load per cycle", "N·m", "mN·m",
              1e3, "wear_load_N_m", "wear_load_mN_m"),
     Quantity("min_lambda", "minimum λ = h/σ", "-", "-", 1.0, "min_lambda", "min_lambda",
              digits=2),
