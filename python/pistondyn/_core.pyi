@@ -224,7 +224,8 @@ class Stepper:
     Greenwood–Tripp contact, a mapping with ``roughness`` σ (m), ``asperity_density`` ηβσ,
     ``asperity_ratio`` σ/β, ``modulus`` E′ (Pa, ``2/E′ = Σ(1−ν²)/E``),
     ``friction_coefficient`` and optionally ``model``, the law ``F(λ)``: ``"gaussian"``
-    (default, the exact Greenwood–Tripp integral) or ``"hu_fit"``; ``None``: no contact model (a vanishing film is an error).
+    (default, the exact Greenwood–Tripp integral) or ``"hu_fit"``; ``None``: no contact
+    model (a vanishing film is an error).
     ``cavity_pressure`` (Pa, default the crankcase pressure ``p_bottom``) and
     ``crown_fraction``/``skirt_fraction`` (0..1, the oil fractions fed at the crown and at
     the band's lower end; below 1 only with ``"jfo"``) are the mass-conserving film's
