@@ -25,6 +25,7 @@ __all__ = [
     "PistondynError",
     "Stepper",
     "__version__",
+    "asperity_pressure",
 ]
 
 __version__: str
@@ -34,6 +35,26 @@ DEFAULT_N_Z: int
 """Default film grid nodes along the wetted band (16)."""
 STEP_OUTPUTS: list[str]
 """Names of the per-step series ``Stepper.step``/``run`` return, in the kernel's order."""
+
+def asperity_pressure(
+    film: npt.ArrayLike,
+    *,
+    roughness: float,
+    asperity_density: float,
+    asperity_ratio: float,
+    modulus: float,
+    model: Literal["gaussian", "hu_fit"],
+    friction_coefficient: float = 0.0,
+) -> npt.NDArray[np.float64]:
+    """The kernel's asperity contact pressure ``p_c(h)`` (Pa, ``>= 0``, pressing the piston
+    and the bore apart) at each film thickness of ``film`` (m, any shape; the result has
+    its shape): the law the stepper's contact loads integrate, node by node (the wear map,
+    ``Result.wear_map``). The keywords are ``Stepper``'s ``asperity`` mapping
+    (``Contact.asperity()``): ``roughness`` σ (m), ``asperity_density`` ηβσ,
+    ``asperity_ratio`` σ/β, ``modulus`` E′ (Pa, ``2/E′ = Σ(1−ν²)/E``), ``model`` the law
+    ``F(λ)``; ``friction_coefficient`` is checked but does not enter. Zero from the onset up
+    (``4σ`` for ``"hu_fit"``, ``7σ`` for ``"gaussian"``); defined for ``h <= 0``. Raises
+    ``CaseError`` naming the argument (``film`` when a thickness is not finite)."""
 
 @final
 class FilmSolution:
@@ -202,8 +223,9 @@ class Stepper:
     ``profile``/``ovality``: the skirt as machined (as ``FilmSolver.solve``). ``asperity``:
     Greenwood–Tripp contact, a mapping with ``roughness`` σ (m), ``asperity_density`` ηβσ,
     ``asperity_ratio`` σ/β, ``modulus`` E′ (Pa, ``2/E′ = Σ(1−ν²)/E``),
-    ``friction_coefficient`` and optionally ``model``, the law ``F(λ)``: ``"hu_fit"``
-    (default) or ``"gaussian"``; ``None``: no contact model (a vanishing film is an error).
+    ``friction_coefficient`` and optionally ``model``, the law ``F(λ)``: ``"gaussian"``
+    (default, the exact Greenwood–Tripp integral) or ``"hu_fit"``; ``None``: no contact
+    model (a vanishing film is an error).
     ``cavity_pressure`` (Pa, default the crankcase pressure ``p_bottom``) and
     ``crown_fraction``/``skirt_fraction`` (0..1, the oil fractions fed at the crown and at
     the band's lower end; below 1 only with ``"jfo"``) are the mass-conserving film's

@@ -36,8 +36,9 @@ MAX_PLAUSIBLE_ECCENTRICITY = 0.95
 """A settled eccentricity above this (over C) is physically doubtful for the same reason."""
 MIXED_LUBRICATION_LAMBDA = 3.0
 """With asperity contact modelled: a settled minimum ``λ = h/σ`` below this is mixed
-lubrication (the asperities carry part of the side load; the Greenwood–Tripp fit used is
-4× low at λ = 3, docs/theory.md), a doubt on the film result."""
+lubrication (the asperities carry part of the side load; the Hu et al. fit,
+``contact.asperity_model = "hu_fit"``, is 4× low at λ = 3, docs/theory.md), a doubt on
+the film result."""
 MAX_BOUNDARY_FRICTION_SHARE = 0.01
 """With asperity contact modelled: boundary friction above this share of the friction power
 (``boundary_friction_power / friction_power``) is doubtful — the result then depends on the
@@ -164,8 +165,16 @@ class Summary:
     peak_contact_normal_load: float
     """Largest total asperity normal load ``W_c = ∫∫ p_c dA`` over the cycle (N, ``>= 0``):
     the pressure on opposite sides of the ring adds up here and cancels in ``F_c``."""
+    wear_load: float
+    """The Archard wear load of the cycle, ``∫∫∫ p_c |U| dA dt`` (N·m per cycle, ``>= 0``):
+    the asperity contact pressure times the sliding distance, over the skirt and the
+    cycle (Archard's law makes the worn volume per cycle ``k/H`` times it, with the wear
+    coefficient ``k`` and the hardness ``H``). The kernel's total asperity normal load
+    ``W_c`` of each recorded step times that step's ``|U| Δt``, summed over the cycle
+    (:func:`wear_load`); :meth:`Result.wear_map` says where on the skirt it falls."""
     min_lambda: float
-    """Smallest ``λ = h_min/σ`` over the cycle (asperities touch below 4)."""
+    """Smallest ``λ = h_min/σ`` over the cycle (the asperities touch below 7 with the
+    default Gaussian law, below 4 with the Hu et al. fit)."""
     peak_lateral_energy: float
     """Largest lateral kinetic energy ``½ m ẋ_g² + ½ I_g α̇²`` over the cycle (J): the slap
     indicator."""
@@ -462,6 +471,104 @@ def indicated_power(r: Result) -> float:
     return -work * c.operating.speed
 
 
+def wear_load(r: Result) -> float:
+    """The Archard wear load of ``r``'s cycle, ``∫∫∫ p_c |U| dA dt`` (N·m per cycle):
+    ``Σ_k W_c,k |U_k| Δt`` over the recorded steps, with ``W_c,k`` the kernel's total
+    asperity normal load of step ``k`` (its film at the step's held positions, trapezoid in
+    ``z``, rectangle in θ) and ``U_k`` the step's sliding speed (its end's, the speed the
+    kernel's boundary friction of the step uses; ``Δt = 1/(f · steps)``): the rule of the
+    boundary friction power, ``Σ |F_fc U| Δt`` (docs/theory.md, "Wear")."""
+    dt = 1.0 / (r.case.operating.speed * len(r.crank_angle))
+    load = np.asarray(r.contact_normal_load, dtype=np.float64)
+    return float(np.sum(load * np.abs(r.velocity))) * dt
+
+
+@dataclass(frozen=True)
+class WearMap:
+    """Where on the skirt the Archard wear load of a cycle falls (:meth:`Result.wear_map`).
+
+    ``load[i, j]`` is ``∫ p_c |U| dt`` over the cycle at the skirt point ``(theta[i],
+    z[j])`` (N/m per cycle: Pa of contact pressure times m of sliding, per m² of skirt);
+    :meth:`integral` over the skirt is :attr:`Summary.wear_load`."""
+
+    theta: Array
+    """Angles of the nodes (rad, ``2π i/n_theta``): 0 on the thrust side (``+x``), π on the
+    anti-thrust side."""
+    z: Array
+    """Distance of the nodes below the crown (m, ``n_z`` nodes evenly over the longest
+    wetted band of the cycle, ``min(L, bore.length)``): points of the piston, not of the
+    bore."""
+    load: Array
+    """``∫ p_c |U| dt`` per unit skirt area over the cycle (N/m per cycle, ``>= 0``),
+    ``(n_theta, n_z)``."""
+    radius: float
+    """The piston's radius (m), for the skirt's area element ``R dθ dz``."""
+
+    def integral(self) -> float:
+        """``∫∫ load dA`` (N·m per cycle), with the kernel's rule: the rectangle rule
+        around the ring, the trapezoid rule along ``z``."""
+        dz = float(self.z[1] - self.z[0])
+        rows = np.full(len(self.z), dz)
+        rows[[0, -1]] *= 0.5
+        dtheta = 2.0 * math.pi / len(self.theta)
+        return float(np.sum(self.load * rows[None, :])) * self.radius * dtheta
+
+    def peak(self) -> tuple[float, float, float]:
+        """``(load, theta, z)`` of the node with the largest wear load (N/m, rad, m)."""
+        i, j = np.unravel_index(int(np.argmax(self.load)), self.load.shape)
+        return float(self.load[i, j]), float(self.theta[i]), float(self.z[j])
+
+
+def wear_map_of(
+    films: list[tuple[Array, Array]],
+    weights: Array,
+    asperity: dict[str, float | str],
+    theta: Array,
+    radius: float,
+    length: float,
+) -> WearMap:
+    """The :class:`WearMap` of a cycle's steps: ``films[k]`` the band's node positions
+    ``z`` (m, ``(n_z,)``) and film ``(n_theta, n_z)`` (m) of step ``k``, ``weights[k]`` its
+    ``|U_k| Δt`` (m), ``asperity`` the kernel's contact law (:meth:`Contact.asperity`),
+    ``length`` the longest band (m), on which the map's ``n_z`` nodes lie.
+
+    Each step's nodal contact pressure is the kernel's (``_core.asperity_pressure``). A step
+    whose band is the longest adds ``p_c |U| Δt`` at each node; on a shorter band (the skirt
+    partly below the bore) each band node's ``p_c |U| Δt`` is spread over its trapezoid
+    cell (half a cell at the band's ends: the kernel's rule) and each map node takes the
+    mean over its own cell: the integral over the skirt is kept exactly, a uniform
+    contact stays uniform, the shape is resolved to one map cell."""
+    from pistondyn import _core
+
+    n_z = films[0][1].shape[1] if films else 2
+    z_map = np.linspace(0.0, length, n_z)
+    cell = length / (n_z - 1)
+    rows = np.full(n_z, cell)
+    rows[[0, -1]] *= 0.5
+    cells_lo = np.clip(z_map - 0.5 * cell, 0.0, length)
+    cells_hi = np.clip(z_map + 0.5 * cell, 0.0, length)
+    load = np.zeros((len(theta), n_z))
+    for (z, film), w in zip(films, weights, strict=True):
+        if w == 0.0:
+            continue
+        p_c = _core.asperity_pressure(film, **asperity)  # type: ignore[arg-type]
+        if not np.any(p_c):
+            continue
+        if abs(float(z[-1]) - length) <= 1e-12 * length:  # the band's nodes are the map's
+            load += p_c * w
+            continue
+        # Each band node's trapezoid cell, overlapped with the map nodes' cells.
+        half = 0.5 * float(z[1] - z[0])
+        lo, hi = np.clip(z - half, 0.0, z[-1]), np.clip(z + half, 0.0, z[-1])
+        overlap = np.clip(
+            np.minimum(hi[:, None], cells_hi[None, :]) - np.maximum(lo[:, None], cells_lo[None, :]),
+            0.0,
+            None,
+        )
+        load += (p_c * w) @ overlap / rows[None, :]
+    return WearMap(theta=np.asarray(theta, dtype=np.float64), z=z_map, load=load, radius=radius)
+
+
 def lateral_energy_terms(r: Result) -> dict[str, float]:
     """The energy balance of the lateral motion over ``r``'s cycle (J), as the
     :class:`Summary` fields ``lateral_work_*``, ``lateral_kinetic_energy_change``,
@@ -660,6 +767,7 @@ class Result:
             boundary_friction_power=float(np.mean(self.boundary_friction_power)),
             peak_contact_force=float(np.max(np.abs(self.contact_force))),
             peak_contact_normal_load=float(np.max(self.contact_normal_load)),
+            wear_load=wear_load(self),
             min_lambda=float(np.min(self.min_lambda)),
             peak_lateral_energy=float(kinetic[j]),
             peak_lateral_energy_angle=float(self.crank_angle[j]),
@@ -743,6 +851,57 @@ class Result:
         velocities it solved for; the cycle is rerun from :attr:`start_state` (and
         :attr:`start_content`) up to step ``k``."""
         return replay_film(self.case, self.start_state, self.start_content, k)
+
+    def wear_map(self) -> WearMap:
+        """Where on the skirt the cycle's Archard wear load :attr:`Summary.wear_load` falls:
+        ``∫ p_c |U| dt`` per unit skirt area over the cycle (N/m per cycle) on the film's
+        ``n_theta`` angles and ``n_z`` points evenly over the longest wetted band (in the
+        piston's frame, below the crown), zero where the film stayed at or above the
+        contact onset (to one map cell where the band was shorter). The cycle is rerun
+        from :attr:`start_state` (and :attr:`start_content`) step by step; each step's
+        film (the positions held at its start, as for its loads) gives the kernel's nodal
+        contact pressure, weighted by the step's ``|U| Δt`` (its end's sliding speed, as
+        for :func:`wear_load`): :func:`wear_map_of` has the rule, :meth:`WearMap.integral`
+        equals the summary's figure to round-off. Without an asperity model
+        (``contact.model = "none"``) the map is zero."""
+        from pistondyn.cycle_map import CaseMap
+
+        case = self.case
+        n = case.numerics
+        theta = 2.0 * math.pi * np.arange(n.n_theta) / n.n_theta
+        length = min(case.piston.length, case.bore.length)
+        asperity = case.contact.asperity()
+        if asperity is None:
+            return WearMap(theta, np.linspace(0.0, length, n.n_z), np.zeros((n.n_theta, n.n_z)),
+                           case.piston.radius)  # fmt: skip
+        if self.start_state is None:
+            raise ResultFileError("the result has no start_state (written by an older pistondyn)")
+        cmap = CaseMap(case)
+        d, st = cmap.drive, cmap.stepper
+        st.set_state(*self.start_state)
+        if cmap.jfo:
+            if self.start_content is None:
+                st.reset_content()
+            else:
+                st.set_content(self.start_content[0], self.start_content[1])
+        weights = np.abs(d.motion.velocity) * cmap.dt
+        films: list[tuple[Array, Array]] = []
+        for k in range(cmap.steps):
+            st.step(
+                crank_angle=float(cmap.phi[k]),
+                dt=cmap.dt,
+                sliding_speed=float(d.motion.velocity[k]),
+                band_end=float(d.band_end[k]),
+                p_top=float(d.cylinder_pressure[k]),
+                p_bottom=case.suction_pressure,
+                axial_force=float(d.axial_force[k]),
+                tan_beta=float(d.motion.tan_beta[k]),
+                displacement=float(d.motion.displacement[k]),
+            )
+            film = st.last_film()
+            assert film is not None  # a step has run
+            films.append((film["z"], film["film"]))
+        return wear_map_of(films, weights, asperity, theta, case.piston.radius, length)
 
     def to_dataframe(self) -> pd.DataFrame:
         """The per-step series as a DataFrame; column names carry SI units."""
