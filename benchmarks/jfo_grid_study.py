@@ -5,7 +5,7 @@ Usage: ``python benchmarks/jfo_grid_study.py [--set FIELD=VALUE ...] [--grids 24
 off (the table is the grid check), on ``examples/baseline_jfo.toml`` with the changes given;
 a VALUE is read as JSON (numbers, strings in double quotes, lists for tables), else as text.
 ``--edge-relief DEPTH,LENGTH`` (m) adds a linear relief at the crown edge: the skirt's
-deviation falls from DEPTH at the crown to 0 at LENGTH below it (``skirt.profile_table``).
+deviation falls from DEPTH at the crown to 0 at LENGTH below it (``skirt.crown_relief_*``).
 """
 
 from __future__ import annotations
@@ -40,12 +40,11 @@ def main() -> None:
     for item in args.set:
         name, _, text = item.partition("=")
         changes[name] = value(text)
-    base = Case.from_toml(BASE).replace(changes)
     if args.edge_relief is not None:
         depth, length = (float(v) for v in args.edge_relief.split(","))
-        table = [[0.0, depth], [length, 0.0], [base.piston.length, 0.0]]
-        base = base.replace({"skirt.profile_table": table})
-        changes["skirt.profile_table"] = table
+        changes["skirt.crown_relief_depth"] = depth
+        changes["skirt.crown_relief_length"] = length
+    base = Case.from_toml(BASE).replace(changes)
     print(f"changes: {changes}")
     print(
         "| grid | status | cycles | power W | boundary W | leakage cm³/h | h_min µm | "
