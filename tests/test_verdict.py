@@ -27,8 +27,9 @@ def _quiet(case: Case) -> Result:
 
 @pytest.fixture(scope="module")
 def jfo() -> Result:
-    # The mass-conserving baseline at 24×8 settles with a 0.060 µm film; on 16×5 it
-    # settles with 0.111 µm (and at 48×16 it drifts, docs/validation.md).
+    # The mass-conserving baseline at 24×8 settles with a 0.071 µm film; on 16×5 it
+    # settles with 0.122 µm (Gaussian asperities; on finer grids it drifts,
+    # docs/validation.md).
     case = Case.from_toml(EXAMPLES / "baseline_jfo.toml").replace(COARSE)
     with warnings.catch_warnings(record=True) as got:
         warnings.simplefilter("always")
