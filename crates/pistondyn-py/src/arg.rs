@@ -24,7 +24,7 @@ macro_rules! converters {
 
 converters!(f64: radius, clearance, viscosity, piston_length, band_end, pin_z, e_top,
     e_bottom, de_top, de_bottom, sliding_speed, p_top, p_bottom, ovality, crown_fraction,
-    skirt_fraction,
+    skirt_fraction, crown_position,
     tol, mass, inertia_pin, length, cg_z, v_top, v_bottom, crank_angle, dt, axial_force,
     tan_beta);
 converters!(i64: n_theta, n_z, max_iter);

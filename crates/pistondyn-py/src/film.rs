@@ -7,14 +7,20 @@ use pyo3::prelude::*;
 use reynolds::cavitation::jfo::Jfo;
 use reynolds::cavitation::Threshold;
 use reynolds::EndSupply;
-use reynolds::{Cavitation, FilmInput, Grid, Method, Profile, SorOptions, Value};
+use reynolds::{Bore, Cavitation, FilmInput, Grid, Method, Profile, SorOptions, Value};
 
 /// The skirt's profile from `(z, δ)` pairs (m, m) and an ovality (m).
 pub fn profile(table: Option<Vec<(f64, f64)>>, ovality: f64) -> Profile {
     Profile {
         table: table.unwrap_or_default().into(),
         ovality,
+        ..Default::default()
     }
+}
+
+/// The bore's profile from `(ζ, δ)` pairs (m, m), `ζ` from the bore's head end.
+pub fn bore(table: Option<Vec<(f64, f64)>>) -> Bore {
+    Bore::new(table.unwrap_or_default())
 }
 
 /// The half ring (`i <= n_theta/2`) of a full-ring field `(n_theta, n_z)`, which must be
@@ -120,7 +126,7 @@ impl PyFilmSolver {
     }
 
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (*, radius, clearance, viscosity, piston_length, band_end, pin_z, e_top, e_bottom, de_top, de_bottom, sliding_speed, p_top, p_bottom, profile=None, ovality=0.0, content=None, dt=None, cavity_pressure=None, crown_fraction=1.0, skirt_fraction=1.0, cavitation_threshold="gas_line", return_pressure=false))]
+    #[pyo3(signature = (*, radius, clearance, viscosity, piston_length, band_end, pin_z, e_top, e_bottom, de_top, de_bottom, sliding_speed, p_top, p_bottom, profile=None, ovality=0.0, bore_profile=None, crown_position=0.0, content=None, dt=None, cavity_pressure=None, crown_fraction=1.0, skirt_fraction=1.0, cavitation_threshold="gas_line", return_pressure=false))]
     fn solve(
         &mut self,
         py: Python<'_>,
@@ -139,6 +145,8 @@ impl PyFilmSolver {
         #[pyo3(from_py_with = crate::arg::p_bottom)] p_bottom: f64,
         profile: Option<Vec<(f64, f64)>>,
         #[pyo3(from_py_with = crate::arg::ovality)] ovality: f64,
+        bore_profile: Option<Vec<(f64, f64)>>,
+        #[pyo3(from_py_with = crate::arg::crown_position)] crown_position: f64,
         content: Option<PyReadonlyArray2<'_, f64>>,
         dt: Option<f64>,
         cavity_pressure: Option<f64>,
@@ -161,7 +169,11 @@ impl PyFilmSolver {
             sliding_speed,
             p_top,
             p_bottom,
-            profile: self::profile(profile, ovality),
+            profile: Profile {
+                bore: self::bore(bore_profile),
+                crown: crown_position,
+                ..self::profile(profile, ovality)
+            },
         };
         let inner = &mut self.inner;
         let grid = inner.grid();

@@ -69,7 +69,7 @@ fn outputs_dict<'py>(py: Python<'py>, outs: &[StepOutput]) -> PyResult<Bound<'py
 impl PyStepper {
     #[new]
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (*, mass, inertia_pin, radius, length, pin_z, cg_z, clearance, viscosity, n_theta=48, n_z=16, cavitation="gumbel", solver="auto", friction_in_rod_force=true, gumbel_flows="linear", profile=None, ovality=0.0, asperity=None, cavity_pressure=None, crown_fraction=1.0, skirt_fraction=1.0, cavitation_threshold="gas_line"))]
+    #[pyo3(signature = (*, mass, inertia_pin, radius, length, pin_z, cg_z, clearance, viscosity, n_theta=48, n_z=16, cavitation="gumbel", solver="auto", friction_in_rod_force=true, gumbel_flows="linear", profile=None, ovality=0.0, bore_profile=None, asperity=None, cavity_pressure=None, crown_fraction=1.0, skirt_fraction=1.0, cavitation_threshold="gas_line"))]
     fn new(
         #[pyo3(from_py_with = crate::arg::mass)] mass: f64,
         #[pyo3(from_py_with = crate::arg::inertia_pin)] inertia_pin: f64,
@@ -87,6 +87,7 @@ impl PyStepper {
         gumbel_flows: &str,
         profile: Option<Vec<(f64, f64)>>,
         #[pyo3(from_py_with = crate::arg::ovality)] ovality: f64,
+        bore_profile: Option<Vec<(f64, f64)>>,
         asperity: Option<Bound<'_, PyDict>>,
         cavity_pressure: Option<f64>,
         #[pyo3(from_py_with = crate::arg::crown_fraction)] crown_fraction: f64,
@@ -119,7 +120,10 @@ impl PyStepper {
         let mut inner =
             reynolds::Stepper::with_model(params, grid, model, method).map_err(to_py)?;
         inner
-            .set_profile(crate::film::profile(profile, ovality))
+            .set_profile(reynolds::Profile {
+                bore: crate::film::bore(bore_profile),
+                ..crate::film::profile(profile, ovality)
+            })
             .map_err(to_py)?;
         let asp = asperity.as_ref().map(self::asperity).transpose()?;
         inner.set_asperity(asp).map_err(to_py)?;

@@ -25,7 +25,8 @@ pub struct Stencil {
     /// `a_N` between node `(i, j)` and `(i, j+1)`, at `i·(n_z−1) + j`, already multiplied by
     /// the row scale of column `i`.
     pub an: Vec<f64>,
-    /// Couette (wedge) source per node, row-scaled (zero on the boundary rows).
+    /// Couette (wedge) source per node, row-scaled (zero on the boundary rows), with the
+    /// squeeze of the bore's profile sliding under the piston (also ∝ `U`).
     pub src_couette: Vec<f64>,
     /// Squeeze source per node for a unit crown velocity `ė_t = 1 m/s`, row-scaled.
     pub src_top: Vec<f64>,
@@ -81,10 +82,26 @@ impl Stencil {
         // the straight, round skirt, whose arithmetic stays exactly as without a profile.
         let prof = &input.profile;
         let flat = prof.is_zero();
-        let d_node: Vec<f64> = (0..nz).map(|j| prof.axial(j as f64 * dz) / c).collect();
+        // The bore's deviation facing the piston, δ_b(s + z)/C, joins the skirt's in the gap
+        // (nodes and faces); its faces also give the bore's sliding squeeze below.
+        let gap_dev = |z: f64| {
+            if prof.bore.is_zero() {
+                prof.axial(z) / c
+            } else {
+                (prof.axial(z) + prof.bore_at(z)) / c
+            }
+        };
+        let d_node: Vec<f64> = (0..nz).map(|j| gap_dev(j as f64 * dz)).collect();
         let d_face: Vec<f64> = (0..nz - 1)
-            .map(|j| prof.axial((j as f64 + 0.5) * dz) / c)
+            .map(|j| gap_dev((j as f64 + 0.5) * dz))
             .collect();
+        let b_face: Vec<f64> = if prof.bore.is_zero() {
+            Vec::new()
+        } else {
+            (0..nz - 1)
+                .map(|j| prof.bore_at((j as f64 + 0.5) * dz) / c)
+                .collect()
+        };
         let d2 = prof.ovality / c;
         let cos2 = |t: f64| (2.0 * t).cos();
         let scale = |i: usize| row_scale(grid, i);
@@ -125,6 +142,13 @@ impl Stencil {
                 let mut dh = -(e_face[j] - e_face[j - 1]) * cs;
                 if !flat {
                     dh += d_face[j] - d_face[j - 1];
+                }
+                if !b_face.is_empty() {
+                    // The bore slides at −U under the piston: ∂h/∂t gains U δ_b'(s + z),
+                    // whose cell integral is U (δ_b,j+½ − δ_b,j−½); in f = −S ΔθΔz̄ it is
+                    // −2 c_U Δδ̄_b, so the bore's net term is −c_U Δδ̄_b, the skirt's
+                    // wedge with the opposite sign (docs/theory.md).
+                    dh -= 2.0 * (b_face[j] - b_face[j - 1]);
                 }
                 src_couette[k] = sc * couette * dh;
                 let s = j as f64 * dz / input.piston_length;

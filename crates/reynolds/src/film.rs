@@ -1,5 +1,6 @@
 //! The instantaneous film problem: piston geometry, position, velocities and end pressures.
 
+use crate::bore::Bore;
 use crate::error::{finite, invalid, positive, pressure, Error, Result, Value};
 use std::sync::Arc;
 
@@ -8,6 +9,11 @@ use std::sync::Arc;
 /// piecewise linear through `(z, δ)` pairs from the crown (`z = 0`) to the skirt bottom
 /// (`z = L`); a barrel or a taper is given as such a table. Every term is even in θ, so the
 /// half-ring reduction still holds. The default is the straight, round skirt.
+///
+/// The bore's own profile adds `δ_b(s + z)`, the bore's deviation where the point `z` of
+/// the piston faces it, `s` (`crown`) the crown's position in the bore (its displacement
+/// from TDC): `h = C − e cos θ + δ(z) + δ_b(s + z) + δ₂ cos 2θ` (docs/theory.md, "The
+/// bore's own profile").
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Profile {
     /// `(z, δ)` pairs (m, m), `z` strictly increasing from 0 to the piston length; empty
@@ -15,13 +21,29 @@ pub struct Profile {
     pub table: Arc<[(f64, f64)]>,
     /// Ovality `δ₂` (m): the gap grows by `δ₂` on the thrust axis and shrinks by it at 90°.
     pub ovality: f64,
+    /// The bore's own profile (default: straight).
+    pub bore: Bore,
+    /// The crown's position in the bore `s` (m from the bore's head end, `+z`): where the
+    /// bore's profile is read; unused for a straight bore.
+    pub crown: f64,
 }
 
 impl Profile {
-    /// `true` for the straight, round skirt (then `h` is computed exactly as without one).
+    /// `true` for the straight, round skirt in a straight bore (then `h` is computed
+    /// exactly as without a profile).
     #[inline]
     pub fn is_zero(&self) -> bool {
-        self.table.is_empty() && self.ovality == 0.0
+        self.table.is_empty() && self.ovality == 0.0 && self.bore.is_zero()
+    }
+
+    /// The bore's deviation facing the piston's point `z` (m): `δ_b(s + z)`.
+    #[inline]
+    pub fn bore_at(&self, z: f64) -> f64 {
+        if self.bore.is_zero() {
+            0.0
+        } else {
+            self.bore.deviation(self.crown + z)
+        }
     }
 
     /// `δ(z)` (m), linear between the table's pairs, constant beyond its ends.
@@ -47,6 +69,8 @@ impl Profile {
     /// Checks the table against the piston length `length` (m).
     pub fn validate(&self, length: f64) -> Result<()> {
         finite("ovality", self.ovality)?;
+        self.bore.validate()?;
+        finite("crown", self.crown)?;
         let t = &self.table;
         if t.is_empty() {
             return Ok(());
@@ -80,11 +104,13 @@ impl Profile {
         Ok(())
     }
 
-    /// Breakpoints of `δ` strictly inside `(0, z1)`.
+    /// Breakpoints of `δ` and of `δ_b(s + z)` strictly inside `(0, z1)`.
     fn breakpoints(&self, z1: f64) -> impl Iterator<Item = f64> + '_ {
+        let bore = self.bore.breakpoints().map(move |zeta| zeta - self.crown);
         self.table
             .iter()
             .map(|&(z, _)| z)
+            .chain(bore)
             .filter(move |&z| z > 0.0 && z < z1)
     }
 }
@@ -94,7 +120,7 @@ impl Profile {
 /// Conventions (docs/theory.md): `z` runs from the crown (`z = 0`) toward the skirt bottom;
 /// `e_top`/`e_bottom` are the lateral displacements of the piston axis at the crown and at
 /// the skirt bottom (`z = piston_length`), `+x` (θ = 0) the thrust side; the film is
-/// `h = C − e(z) cos θ` (plus the skirt's `profile`). `sliding_speed` is the piston's axial
+/// `h = C − e(z) cos θ` (plus the `profile`: the skirt's and the bore's). `sliding_speed` is the piston's axial
 /// speed relative to the bore, positive toward `+z` (down-stroke).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FilmInput {
@@ -194,7 +220,7 @@ impl FilmInput {
         if self.profile.is_zero() {
             h
         } else {
-            h + self.profile.axial(z) + self.profile.ovality * cos_2t
+            h + self.profile.axial(z) + self.profile.bore_at(z) + self.profile.ovality * cos_2t
         }
     }
 
@@ -208,7 +234,7 @@ impl FilmInput {
     fn min_over_theta(&self, z: f64) -> (f64, f64) {
         let e = self.eccentricity(z);
         let d2 = self.profile.ovality;
-        let base = self.clearance + self.profile.axial(z);
+        let base = self.clearance + self.profile.axial(z) + self.profile.bore_at(z);
         // −e cos θ + δ₂ cos 2θ: extremes at θ = 0, π and, for δ₂ > 0, at cos θ = e/(4δ₂).
         let mut best = (base - e + d2, 0.0);
         let at_pi = base + e + d2;
@@ -226,8 +252,8 @@ impl FilmInput {
     }
 
     /// Exact minimum of `h` over the band: `(h, z, θ)`. For each `z` the minimum over θ is
-    /// concave in `e`, hence in `z` between the profile's breakpoints, so it is taken at a
-    /// band end or a breakpoint.
+    /// concave in `e`, hence in `z` between the breakpoints of the skirt's profile and of
+    /// the bore's (at `ζ_k − s`), so it is taken at a band end or a breakpoint.
     pub fn min_film_at(&self) -> (f64, f64, f64) {
         let z1 = self.band_end;
         let mut best = (f64::INFINITY, 0.0, 0.0);

@@ -206,6 +206,17 @@ impl FilmSolver {
     ) -> Result<FilmSolution> {
         input.validate()?;
         jfo.validate()?;
+        if !input.profile.bore.is_zero() {
+            // Its sliding squeeze lives in the change of the gap over a step, from a content
+            // made at the last crown position: only the stepper carries that.
+            return Err(invalid(
+                "bore_profile",
+                Value::Shown("given".into()),
+                "the instantaneous mass-conserving film ('jfo') takes no bore profile (its \
+                 squeeze over the step needs the content at the last crown position): use \
+                 the Stepper, or a superposed model",
+            ));
+        }
         if let Some(dt) = dt {
             positive("dt", dt)?;
         } else if input.de_top != 0.0 || input.de_bottom != 0.0 {

@@ -28,6 +28,7 @@
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod assemble;
+pub mod bore;
 pub mod cavitation;
 pub mod contact;
 pub mod dynamics;
@@ -39,6 +40,7 @@ pub mod loads;
 pub mod solve;
 pub mod supply;
 
+pub use bore::Bore;
 pub use cavitation::Cavitation;
 pub use contact::{Asperity, ContactLoads};
 pub use dynamics::{

@@ -608,6 +608,7 @@ fn barrel(height: f64, crest: f64, n: usize) -> reynolds::Profile {
     reynolds::Profile {
         table: table.into(),
         ovality: 0.0,
+        ..Default::default()
     }
 }
 
@@ -655,6 +656,7 @@ fn zero_profile_is_no_profile() {
     inp.profile = reynolds::Profile {
         table: vec![(0.0, 0.0), (L, 0.0)].into(),
         ovality: 0.0,
+        ..Default::default()
     };
     let zero = s.solve(&inp).unwrap();
     assert!(rel(zero.loads.force, plain.loads.force) < 1e-14);

@@ -89,6 +89,7 @@ fn barrel(height: f64, crest: f64, n: usize) -> Profile {
     Profile {
         table: table.into(),
         ovality: 0.0,
+        ..Default::default()
     }
 }
 

@@ -498,6 +498,7 @@ fn a_profiled_skirt_sweeps_the_ends_oil_with_the_displacements_over_the_step() {
         st.set_profile(Profile {
             table: table.clone().into(),
             ovality: 0.0,
+            ..Default::default()
         })
         .unwrap();
         st.set_state(tilted(&p)).unwrap();

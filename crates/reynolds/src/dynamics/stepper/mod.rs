@@ -78,6 +78,9 @@ pub struct Stepper {
     band_end_before: Option<f64>,
     /// The piston's displacement in the last step, when the inputs give it.
     displacement_before: Option<f64>,
+    /// The crown's position in the bore at the current state (m from its head end): the
+    /// last step's displacement, TDC (0) before the first. Where the bore's profile is read.
+    crown: f64,
     /// Whether to track the tangent of the steps, and the tangent since `set_state`.
     tracking: bool,
     tangent: Option<[[f64; 4]; 4]>,
@@ -139,6 +142,7 @@ impl Stepper {
             lu: None,
             band_end_before: None,
             displacement_before: None,
+            crown: 0.0,
             tracking: false,
             tangent: None,
             last: None,
@@ -172,7 +176,8 @@ impl Stepper {
         self.state
     }
 
-    /// Sets the skirt's profile (default: straight and round).
+    /// Sets the skirt's profile and the bore's (default: straight and round; the bore's
+    /// is read at each step's `displacement`, which it then needs).
     pub fn set_profile(&mut self, profile: Profile) -> Result<()> {
         profile.validate(self.params.length)?;
         self.profile = profile;
@@ -202,9 +207,12 @@ impl Stepper {
     }
 
     /// The film of the piston at positions `s` over the band `band_end`, at rest with zero
-    /// end pressures (the one place a `FilmInput` is built from the piston).
+    /// end pressures, the crown where the last step left it (the one place a `FilmInput`
+    /// is built from the piston).
     fn film_at(&self, s: &State, band_end: f64) -> FilmInput {
         let pp = self.params;
+        let mut profile = self.profile.clone();
+        profile.crown = self.crown;
         FilmInput {
             radius: pp.radius,
             clearance: pp.clearance,
@@ -219,7 +227,7 @@ impl Stepper {
             sliding_speed: 0.0,
             p_top: 0.0,
             p_bottom: 0.0,
-            profile: self.profile.clone(),
+            profile,
         }
     }
 
@@ -297,6 +305,12 @@ impl Stepper {
         finite("tan_beta", s.tan_beta)?;
         if let Some(x) = s.displacement {
             finite("displacement", x)?;
+        } else if !self.profile.bore.is_zero() {
+            return Err(invalid(
+                "displacement",
+                Value::Shown("None".into()),
+                "must be given with a bore profile (the film reads the bore where the piston is)",
+            ));
         }
         if s.band_end > self.params.length * (1.0 + 1e-12) {
             return Err(invalid(
@@ -312,6 +326,11 @@ impl Stepper {
     /// step's crank angle.
     fn held_film(&self, s: &StepInput) -> Result<FilmInput> {
         let mut film = self.film_at(&self.state, s.band_end.min(self.params.length));
+        // The bore is read at the step's end, with the speed and the band (a `jfo` content
+        // made at the last crown position then carries the bore's sliding squeeze).
+        if let Some(x) = s.displacement {
+            film.profile.crown = x;
+        }
         film.sliding_speed = s.sliding_speed;
         film.p_top = s.p_top;
         film.p_bottom = s.p_bottom;

@@ -88,6 +88,9 @@ impl Stepper {
         self.state = new;
         self.band_end_before = Some(film.band_end);
         self.displacement_before = s.displacement;
+        if let Some(x) = s.displacement {
+            self.crown = x;
+        }
         let mut solved = film.clone();
         (solved.de_top, solved.de_bottom) = (v[0], v[1]);
         self.last = Some(LastFilm {

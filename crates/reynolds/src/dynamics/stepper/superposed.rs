@@ -191,7 +191,21 @@ impl Stepper {
             // round-off while the skirt protrudes: that end is the bore's).
             (Some(x), Some(x0)) => {
                 let ds = x - x0;
-                EndFlows::from_bore_displaced(film, st, bore, (ds, ds + dz1), s.dt)
+                let mut f = EndFlows::from_bore_displaced(film, st, bore, (ds, ds + dz1), s.dt);
+                let b = &film.profile.bore;
+                if !b.is_zero() {
+                    // The cross-section over the bore's profile changes along the way: the
+                    // oil swept is its exact integral, not the end value times the
+                    // displacement (so the swept volumes still sum to zero over a cycle).
+                    let ring = 2.0 * std::f64::consts::PI * film.radius;
+                    let excess = |from: f64, to: f64| {
+                        ring * (b.integral(from, to) - b.deviation(to) * (to - from))
+                    };
+                    let z0 = self.band_end_before.unwrap_or(film.band_end);
+                    f.inflow -= excess(x0, x) / s.dt;
+                    f.leakage -= excess(x0 + z0, x + film.band_end) / s.dt;
+                }
+                f
             }
             _ => {
                 // The lower end's motion on the piston over the step took the gap's full
