@@ -152,6 +152,8 @@ class FilmSolver:
         p_bottom: float,
         profile: Sequence[tuple[float, float]] | None = None,
         ovality: float = 0.0,
+        bore_profile: Sequence[tuple[float, float]] | None = None,
+        crown_position: float = 0.0,
         content: npt.NDArray[np.float64] | None = None,
         dt: float | None = None,
         cavity_pressure: float | None = None,
@@ -169,7 +171,13 @@ class FilmSolver:
         the crown, ``p_bottom`` at ``band_end``. Moments are about ``pin_z`` (m below the
         crown). ``profile``: the skirt as machined, ``(z, δ)`` pairs (m) from the crown
         (``z = 0``) to the skirt bottom (``z = piston_length``), linear in between, adding
-        ``δ(z)`` to the gap; ``ovality`` adds ``δ₂ cos 2θ`` (m). ``cavitation="jfo"`` only:
+        ``δ(z)`` to the gap; ``ovality`` adds ``δ₂ cos 2θ`` (m). ``bore_profile``: the
+        bore's own profile, ``(ζ, δ)`` pairs (m) with ``ζ`` from the bore's head end (the
+        crown's position at TDC), linear in between and constant beyond, positive = more
+        clearance; the gap adds ``δ_b(crown_position + z)`` and the bore's sliding squeeze
+        ``U δ_b'`` (docs/theory.md), ``crown_position`` (m) the crown's displacement from
+        TDC (refused with ``"jfo"``, whose squeeze over a step needs the content's history:
+        use ``Stepper``). ``cavitation="jfo"`` only:
         ``content`` the oil fractions θ ``(n_theta, n_z)`` at the start (default flooded),
         ``dt`` (s) one implicit step from it (``None``: the steady film, which needs
         ``de_top = de_bottom = 0``), ``cavity_pressure`` (Pa, default ``p_bottom``; at most
@@ -199,7 +207,9 @@ class Stepper:
     ``friction_in_rod_force``: include the film friction in the rod's side force
     ``T_x = −(F_gas − m a + F_f) tan β``. ``gumbel_flows``: Gümbel's end flows from the
     ``"linear"`` (mass-conserving) field or the ``"clamped"`` one the loads use.
-    ``profile``/``ovality``: the skirt as machined (as ``FilmSolver.solve``). ``asperity``:
+    ``profile``/``ovality``: the skirt as machined (as ``FilmSolver.solve``).
+    ``bore_profile``: the bore's own profile (as ``FilmSolver.solve``), read at each step's
+    ``displacement``, which every step must then give. ``asperity``:
     Greenwood–Tripp contact, a mapping with ``roughness`` σ (m), ``asperity_density`` ηβσ,
     ``asperity_ratio`` σ/β, ``modulus`` E′ (Pa, ``2/E′ = Σ(1−ν²)/E``),
     ``friction_coefficient`` and optionally ``model``, the law ``F(λ)``: ``"hu_fit"``
@@ -232,6 +242,7 @@ class Stepper:
         gumbel_flows: Literal["linear", "clamped"] = "linear",
         profile: Sequence[tuple[float, float]] | None = None,
         ovality: float = 0.0,
+        bore_profile: Sequence[tuple[float, float]] | None = None,
         asperity: Mapping[str, float | str] | None = None,
         cavity_pressure: float | None = None,
         crown_fraction: float = 1.0,

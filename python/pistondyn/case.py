@@ -407,11 +407,38 @@ class Skirt(_Section):
 
 @dataclass(frozen=True)
 class Bore(_Section):
-    """The cylinder bore."""
+    """The cylinder bore, and its own profile: ``δ_b(ζ)`` (m), the radial deviation of the
+    bore from its nominal radius, positive where the bore is wider (more clearance), ``ζ``
+    in the bore from its head end (the crown's position at TDC). The film reads it where
+    the piston is: ``h = C − e(z) cos θ + δ(z) + δ_b(s + z) + δ₂ cos 2θ`` with ``s`` the
+    crown's displacement from TDC (``docs/theory.md``, "The bore's own profile"). A linear
+    taper (``taper_head`` at ``ζ = 0``, ``taper_crankcase`` at ``ζ = length``) or a measured
+    ``profile_table``, which replaces it; a ``thermal.bore_temperature_crankcase`` adds the
+    thermal taper. All zero (the default): the straight bore, solved exactly as without
+    one."""
 
     _name = "bore"
     length: float = spec(
         28.85e-3, "m", "bore length below the crown's position at TDC", within(1e-4, 5.0)
+    )
+    taper_head: float = spec(
+        0.0,
+        "m",
+        "bore taper: deviation at the head end (ζ = 0, the crown at TDC; linear)",
+        _DEVIATION,
+    )
+    taper_crankcase: float = spec(
+        0.0,
+        "m",
+        "bore taper: deviation at the crankcase end (ζ = bore.length; linear)",
+        _DEVIATION,
+    )
+    profile_table: ProfileTable | None = spec(
+        None,
+        "m, m",
+        "measured (ζ from the bore's head end, δ) pairs from ζ = 0 to bore.length, linear "
+        "in between; replaces the taper",
+        Rule(_profile_table, _PROFILE_TEXT),
     )
 
 
@@ -1081,9 +1108,30 @@ class Thermal(_Section):
     bore_temperature: float | None = spec(
         None, "°C", "bore's running temperature", optional(within(-50.0, 300.0)), number=True
     )
+    bore_temperature_crankcase: float | None = spec(
+        None,
+        "°C",
+        "bore's running temperature at its crankcase end (ζ = bore.length; default: "
+        "thermal.bore_temperature, uniform)",
+        optional(within(-50.0, 300.0)),
+        number=True,
+    )
+    """°C. The bore's temperature then runs linearly from ``bore_temperature`` at its head
+    end (``ζ = 0``) to this at ``ζ = bore.length``; each end's radius follows its own
+    temperature, ``(R + C)(1 + α_b (T − T₀))``, so the bore gains the linear thermal taper
+    ``(R + C) α_b (T_crankcase − T_head) ζ/bore.length`` (:meth:`Case.bore_profile`), on
+    top of ``bore.taper_*`` or ``bore.profile_table``. :attr:`Case.hot_clearance` is the
+    head end's running clearance, :attr:`Case.hot_clearance_crankcase` the other end's."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.bore_temperature_crankcase is not None and self.bore_temperature is None:
+            raise CaseError(
+                "thermal.bore_temperature_crankcase",
+                self.bore_temperature_crankcase,
+                "is used only with thermal.bore_temperature (the head end's) and "
+                "thermal.piston_temperature: set them or leave it unset",
+            )
         on = self.piston_temperature is not None or self.bore_temperature is not None
         for part, other in (("piston", "bore"), ("bore", "piston")):
             if on and getattr(self, f"{part}_temperature") is None:
@@ -1506,12 +1554,16 @@ class Case:
                 f"{p.clearance:g} m at {t.assembly_temperature:g} °C): the piston seizes in "
                 "the bore; it must be > 0",
             )
+        self._check_bore()
         table = self.profile()
         lowest = 0.0 if table is None else min(d for _, d in table)
+        lowest += self.bore_lowest
         if p.clearance + lowest - abs(sk.ovality) <= 0.0:
             value: Any
             if t.on:
                 name, value = "thermal.piston_temperature", t.piston_temperature
+            elif self.bore_lowest < 0.0:
+                name, value = self._bore_field()
             elif sk.ovality:
                 name, value = "skirt.ovality", sk.ovality
             elif sk.profile_table is not None:
@@ -1549,6 +1601,81 @@ class Case:
         if table is None:
             return [(0.0, shift), (float(self.piston.length), shift)]
         return [(z, d + shift) for z, d in table]
+
+    def _check_bore(self) -> None:
+        b, t = self.bore, self.thermal
+        if b.profile_table is not None:
+            for name in ("taper_head", "taper_crankcase"):
+                if getattr(b, name) != 0.0:
+                    raise CaseError(
+                        f"bore.{name}",
+                        getattr(b, name),
+                        "a measured bore.profile_table replaces the bore's taper: leave it 0",
+                    )
+            z0, z1 = b.profile_table[0][0], b.profile_table[-1][0]
+            tol = 1e-9 * b.length
+            if abs(z0) > tol or abs(z1 - b.length) > tol:
+                raise CaseError(
+                    "bore.profile_table",
+                    b.profile_table,
+                    f"must run from ζ = 0 (the bore's head end, the crown at TDC) to "
+                    f"ζ = bore.length = {b.length}",
+                )
+        if t.on and self.hot_clearance_crankcase <= 0.0:
+            raise CaseError(
+                "thermal.bore_temperature_crankcase",
+                t.bore_temperature_crankcase,
+                f"gives a running clearance of {self.hot_clearance_crankcase:.4g} m at the "
+                "bore's crankcase end: the piston seizes there; it must be > 0",
+            )
+
+    def _bore_field(self) -> tuple[str, Any]:
+        """The field that sets the bore's deepest deviation (for an error)."""
+        b = self.bore
+        if b.profile_table is not None:
+            return "bore.profile_table", b.profile_table
+        if self.thermal.bore_temperature_crankcase is not None:
+            return "thermal.bore_temperature_crankcase", self.thermal.bore_temperature_crankcase
+        if b.taper_head <= b.taper_crankcase:
+            return "bore.taper_head", b.taper_head
+        return "bore.taper_crankcase", b.taper_crankcase
+
+    def bore_profile(self) -> list[tuple[float, float]] | None:
+        """The bore's own profile as the kernel's piecewise-linear ``(ζ, δ_b)`` table (m),
+        ``ζ`` from the bore's head end (the crown's position at TDC) to ``bore.length``;
+        ``None`` for the straight bore (the film is then computed exactly as without one).
+        The measured ``bore.profile_table`` or the taper, plus the thermal taper of
+        ``thermal.bore_temperature_crankcase``: ``(R + C) α_b (T_crankcase − T_head)`` at
+        ``ζ = bore.length``, linear (so exact at the table's nodes)."""
+        b = self.bore
+        if b.profile_table is not None:
+            table = [(float(z), float(d)) for z, d in b.profile_table]
+        else:
+            table = [(0.0, float(b.taper_head)), (float(b.length), float(b.taper_crankcase))]
+        rise = self.hot_clearance_crankcase - self.hot_clearance
+        if rise != 0.0:
+            table = [(z, d + rise * z / b.length) for z, d in table]
+        if all(d == 0.0 for _, d in table):
+            return None
+        return table
+
+    @property
+    def bore_lowest(self) -> float:
+        """The bore's smallest deviation (m, :meth:`bore_profile`; 0 for a straight bore)."""
+        table = self.bore_profile()
+        return 0.0 if table is None else min(d for _, d in table)
+
+    @property
+    def hot_clearance_crankcase(self) -> float:
+        """The radial clearance at the running temperatures at the bore's crankcase end
+        (m): :attr:`hot_clearance` with ``thermal.bore_temperature_crankcase`` for the
+        bore's (the head end's ``thermal.bore_temperature`` when it is unset)."""
+        t, p = self.thermal, self.piston
+        if not t.on or t.bore_temperature_crankcase is None:
+            return self.hot_clearance
+        assert t.bore_temperature is not None
+        rise = (p.radius + p.clearance) * t.expansion("bore")
+        return self.hot_clearance + rise * (t.bore_temperature_crankcase - t.bore_temperature)
 
     @property
     def hot_clearance(self) -> float:

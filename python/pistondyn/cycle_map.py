@@ -107,6 +107,8 @@ def make_stepper(case: Case) -> _core.Stepper:
         # without one (bit for bit).
         "profile": case.profile(),
         "ovality": case.skirt.ovality,
+        # Read at each step's displacement; a straight bore passes none (bit for bit).
+        "bore_profile": case.bore_profile(),
         "asperity": case.contact.asperity(),
     }
     return _core.Stepper(**kwargs)

@@ -200,6 +200,10 @@ class Summary:
     running_clearance: float
     """The radial clearance at the running temperatures (m, :attr:`Case.hot_clearance`):
     ``piston.clearance`` without ``thermal`` temperatures."""
+    running_clearance_crankcase: float
+    """The running clearance at the bore's crankcase end (m,
+    :attr:`Case.hot_clearance_crankcase`): :attr:`running_clearance` unless
+    ``thermal.bore_temperature_crankcase`` differs from the head end's."""
     indicated_power: float
     """The cycle's indicated power ``−f ∮ p dV`` (W): the work the piston does on the gas
     per revolution (the trapezoid rule over the steps, periodic; ``V = π R² (c s_stroke +
@@ -630,6 +634,7 @@ class Result:
             if self.case.dilution is None
             else float(self.case.dilution.mass_fraction),
             running_clearance=self.case.hot_clearance,
+            running_clearance_crankcase=self.case.hot_clearance_crankcase,
             indicated_power=indicated,
             friction_share=float(np.mean(self.friction_power)) / indicated
             if indicated > 0

@@ -119,6 +119,8 @@ SUMMARY: tuple[Quantity, ...] = (
              "dissolved_fraction", "dissolved_fraction_pct", digits=3, optional=True),
     Quantity("running_clearance", "running (hot) clearance", "m", "µm", 1e6,
              "running_clearance_m", "running_clearance_um"),
+    Quantity("running_clearance_crankcase", "running clearance at the bore's crankcase end",
+             "m", "µm", 1e6, "running_clearance_crankcase_m", "running_clearance_crankcase_um"),
     Quantity("indicated_power", "indicated power (p–V loop)", "W", "W", 1.0,
              "indicated_power_W", "indicated_power_W", digits=2),
     Quantity("friction_share", "friction power / indicated power", "-", "%", 100.0,

@@ -1,6 +1,8 @@
 """Where the walls are for a case: how far start-of-cycle positions are toward the bore
 (the settling solver's reach), how close a drift into it is judged, and where on the piston
-it comes nearest. The gap on the thrust axis is ``C + δ(z) + δ₂`` (``docs/theory.md``)."""
+it comes nearest. The gap on the thrust axis is ``C + δ(z) + δ₂`` (``docs/theory.md``), and
+with a bore profile the bore's narrowest deviation is added (the wall wherever the piston
+is: conservative, exact for a uniform one)."""
 
 from __future__ import annotations
 
@@ -24,7 +26,7 @@ def wall_reach(case: Case) -> Callable[[Array], Array]:
     p = case.piston
     table = case.profile()
     z = np.array([0.0, p.length]) if table is None else np.array([zk for zk, _ in table])
-    gap = p.clearance + case.deviation(z) + case.skirt.ovality
+    gap = p.clearance + case.deviation(z) + case.skirt.ovality + case.bore_lowest
     w = z / p.length
 
     def reach(x: Array) -> Array:
@@ -44,7 +46,7 @@ def near_wall(case: Case) -> float:
         return 0.02
     table = case.profile()
     lowest = 0.0 if table is None else min(d for _, d in table)
-    gap = case.piston.clearance + lowest + case.skirt.ovality
+    gap = case.piston.clearance + lowest + case.skirt.ovality + case.bore_lowest
     return min(0.02, 0.05 * case.contact.roughness / gap)
 
 
@@ -54,7 +56,7 @@ def wall_point(case: Case, state: tuple[float, float]) -> tuple[float, int]:
     p = case.piston
     table = case.profile()
     z = np.array([0.0, p.length]) if table is None else np.array([zk for zk, _ in table])
-    gap = p.clearance + case.deviation(z) + case.skirt.ovality
+    gap = p.clearance + case.deviation(z) + case.skirt.ovality + case.bore_lowest
     e = state[0] + (state[1] - state[0]) * z / p.length
     k = int(np.argmax(np.abs(e) / gap))
     return float(z[k]), 1 if e[k] >= 0 else -1
