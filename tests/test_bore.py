@@ -85,6 +85,32 @@ def test_a_bore_round_trips_through_a_case_file(tmp_path: Path) -> None:
     assert Case.from_toml(path) == case
 
 
+def test_the_bindings_refuse_what_a_bore_profile_cannot_use() -> None:
+    # The instantaneous jfo film has no content history for the bore's squeeze; a stepper
+    # with a bore needs each step's displacement.
+    bore = [(0.0, 0.0), (LB, 1e-6)]
+    with pytest.raises(CaseError) as info:
+        FilmSolver(8, 8, "jfo").solve(**film_inputs(sliding_speed=1.0), bore_profile=bore)
+    assert info.value.field == "bore_profile"
+    case = Case().replace({**COARSE, "bore.taper_crankcase": 1e-6})
+    stepper = CaseMap(case).stepper
+    stepper.set_state(0.0, 0.0)
+    step = {
+        "crank_angle": 0.1,
+        "dt": 1e-5,
+        "sliding_speed": 1.0,
+        "band_end": L,
+        "p_top": 2e5,
+        "p_bottom": 1e5,
+        "axial_force": 10.0,
+        "tan_beta": 0.01,
+    }
+    with pytest.raises(CaseError) as info:
+        stepper.step(**step)
+    assert info.value.field == "displacement"
+    assert stepper.step(**step, displacement=1e-5)["min_film"] > 0.0
+
+
 # -- the thermal taper ----------------------------------------------------------------------
 
 
