@@ -3,9 +3,10 @@
 //! mass balance with the bore sliding under it, and the inputs it refuses.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use reynolds::cavitation::jfo::Jfo;
 use reynolds::{
-    Bore, Cavitation, Error, FilmInput, FilmSolver, Grid, Method, PistonParams, Profile, State,
-    StepInput, Stepper,
+    Bore, Cavitation, EndSupply, Error, FilmInput, FilmSolver, Grid, Method, Model, PistonParams,
+    Profile, State, StepInput, Stepper,
 };
 
 const C: f64 = 4e-6;
@@ -308,4 +309,76 @@ fn the_bores_integral_is_exact() {
     // Inside one piece: the mean of the ends times the length.
     let want = 0.5 * (b.deviation(5e-3) + b.deviation(7e-3)) * 2e-3;
     assert!((b.integral(5e-3, 7e-3) - want).abs() < 1e-20);
+}
+
+/// Where nothing cavitates the mass-conserving film is the Reynolds equation: over a
+/// tapered bore at a constant sliding speed, `jfo`'s storage `(h(s + UΔt) − h(s))/Δt` is
+/// exactly the superposed models' `U δ_b'`, so a `jfo` stepper and a `none` stepper take the
+/// same steps to round-off (the lateral squeeze, the wedge and the bore's squeeze all
+/// active). Without the bore's squeeze in `jfo` its bore term would be `+c_U Δδ̄_b` instead
+/// of `−c_U Δδ̄_b`: the bore's pressure would change sign.
+#[test]
+fn jfo_carries_the_bores_sliding_squeeze_like_the_superposed_models() {
+    // Narrowing toward the crankcase, the piston moving down: the bore's wedge raises the
+    // pressure, so nothing cavitates. The crown starts at TDC, where the stepper starts it.
+    let bore = Bore::new(vec![(0.0, 0.15e-6), (30e-3, 0.0)]);
+    let (u, dt) = (1.0, 1.0 / (60.0 * 360.0));
+    let inputs: Vec<StepInput> = (1..=8)
+        .map(|k| StepInput {
+            crank_angle: k as f64 * 1e-2,
+            dt,
+            sliding_speed: u,
+            displacement: Some(u * dt * k as f64),
+            band_end: L,
+            p_top: 3e5,
+            p_bottom: 3e5,
+            axial_force: 200.0,
+            tan_beta: 0.03,
+        })
+        .collect();
+    let run = |model: Model| {
+        let mut st =
+            Stepper::with_model(piston(), Grid::new(24, 12).unwrap(), model, Method::Auto).unwrap();
+        st.set_profile(Profile {
+            bore: bore.clone(),
+            ..Default::default()
+        })
+        .unwrap();
+        st.set_state(tilted()).unwrap();
+        let out = st.run(&inputs).unwrap();
+        (out, st.last_film().unwrap().pressure.clone())
+    };
+    let mut jfo = Model::new(Cavitation::Jfo);
+    jfo.jfo = Jfo {
+        cavity_pressure: Some(1e4),
+        supply: EndSupply::FLOODED,
+    };
+    let ((a, pa), (b, pb)) = (run(jfo), run(Model::new(Cavitation::None)));
+    // The last step's pressures: the bore's wedge and squeeze are 0.13 MPa here.
+    let scale = pb.iter().fold(0.0_f64, |m, p| m.max((p - 3e5).abs()));
+    let dp = pa
+        .iter()
+        .zip(&pb)
+        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+    assert!(scale > 5e4, "{scale}");
+    // Measured 8e-13 of it (forces 2e-12, positions 1e-16 C, friction 3e-16); 1e-9 allowed.
+    assert!(dp < 1e-9 * scale, "{dp} of {scale}");
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.cavitated_fraction, 0.0);
+        let rel = |p: f64, q: f64, s: f64| (p - q).abs() / s;
+        assert!(
+            rel(x.e_top, y.e_top, C) < 1e-9,
+            "{} vs {}",
+            x.e_top,
+            y.e_top
+        );
+        assert!(rel(x.e_bottom, y.e_bottom, C) < 1e-9);
+        assert!(
+            rel(x.force, y.force, y.force.abs()) < 1e-9,
+            "{} vs {}",
+            x.force,
+            y.force
+        );
+        assert!(rel(x.friction_force, y.friction_force, y.friction_force.abs()) < 1e-9);
+    }
 }

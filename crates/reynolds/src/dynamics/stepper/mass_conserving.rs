@@ -24,7 +24,13 @@ impl Stepper {
             .map_err(|e| e.at(s.crank_angle))?;
         let mut content = match self.content.take() {
             Some(c) => c,
-            None => Content::flooded(st, film),
+            // Flooded at the last crown position: the step then sees the bore's sliding
+            // squeeze from its first step on (the same film without a bore profile).
+            None => {
+                let mut before = film.clone();
+                before.profile.crown = self.crown;
+                Content::flooded(st, &before)
+            }
         };
         // The oil before the step, on the band it lived on; the remap moves some across
         // the ends.
