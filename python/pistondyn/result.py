@@ -209,6 +209,10 @@ class Summary:
     running_clearance: float
     """The radial clearance at the running temperatures (m, :attr:`Case.hot_clearance`):
     ``piston.clearance`` without ``thermal`` temperatures."""
+    running_clearance_crankcase: float
+    """The running clearance at the bore's crankcase end (m,
+    :attr:`Case.hot_clearance_crankcase`): :attr:`running_clearance` unless
+    ``thermal.bore_temperature_crankcase`` differs from the head end's."""
     film_temperature: float
     """The film's temperature (°C) where its viscosity is taken: ``oil.film_temperature``
     (given, or found by ``thermal.film_balance``), else ``oil.temperature``; nan when the
@@ -777,6 +781,7 @@ class Result:
             if self.case.dilution is None
             else float(self.case.dilution.mass_fraction),
             running_clearance=self.case.hot_clearance,
+            running_clearance_crankcase=self.case.hot_clearance_crankcase,
             film_temperature=_film_temperature(self.case),
             indicated_power=indicated,
             friction_share=float(np.mean(self.friction_power)) / indicated
