@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 
 from pistondyn import Case, Result, simulate
@@ -15,6 +17,7 @@ from pistondyn.case import SECTIONS
 from pistondyn.paper import table2
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+Array = npt.NDArray[np.float64]
 
 
 def changes(case: Case) -> dict[str, object]:
@@ -47,6 +50,12 @@ EXPECTED = {
     "coarse.toml": {"numerics.n_theta": 24, "numerics.n_z": 8},
     "baseline_jfo.toml": {"numerics.cavitation": "jfo"},
     "baseline_barrel_2um.toml": {"skirt.barrel_height": 2e-6},
+    "baseline_bore_taper.toml": {"bore.taper_crankcase": 1e-6},
+    "baseline_jfo_relief.toml": {
+        "numerics.cavitation": "jfo",
+        "skirt.crown_relief_depth": 1e-6,
+        "skirt.crown_relief_length": 3e-3,
+    },
     "baseline_oil_60c.toml": {
         "oil.temperature": 60.0,
         "oil.viscosity_40c": 32.0,
@@ -80,7 +89,7 @@ def test_other_files_change_only_what_they_are_for(name: str) -> None:
 
 def test_every_file_is_written_as_the_case_writes_it() -> None:
     files = sorted(EXAMPLES.glob("*.toml"))
-    assert len(files) == 20
+    assert len(files) == 22
     for path in files:
         assert path.read_text(encoding="utf-8") == Case.from_toml(path).to_toml(), path.name
         assert 'solver = "auto"' in path.read_text(encoding="utf-8"), path.name
@@ -147,3 +156,48 @@ def test_the_profile_table_example_is_its_measured_profile() -> None:
         films.append(float(np.min(c + np.interp(z, table[:, 0], table[:, 1]) - np.abs(e))))
     # Achieved: exactly equal (0.0); tolerance 1e-9 relative.
     assert r.min_film == pytest.approx(np.array(films), rel=1e-9)
+
+
+def _thrust_axis_minimum(r: Result, gap: Callable[[int, Array], Array], stations: Array) -> Array:
+    """The minimum film of each step from the gap on the thrust axis written out here,
+    ``gap(k, z) − |e(z)|``, at the given stations inside the band and the band's end."""
+    length = r.case.piston.length
+    films = []
+    for k in range(r.steps):
+        z = np.r_[stations[stations <= r.band_end[k]], r.band_end[k]]
+        e = r.e_top[k] + (r.e_bottom[k] - r.e_top[k]) * z / length
+        films.append(float(np.min(gap(k, z) - np.abs(e))))
+    return np.array(films)
+
+
+def test_the_bore_taper_example_reads_the_bore_where_the_piston_is() -> None:
+    # δ_b(ζ) = 1 µm ζ / bore.length, ζ from the bore's head end; the film at z below the
+    # crown reads it at ζ = s + z, s the crown's displacement from TDC.
+    case = Case.from_toml(EXAMPLES / "baseline_bore_taper.toml")
+    bore = case.bore.length
+    assert case.bore_profile() == [(0.0, 0.0), (bore, 1e-6)]
+    r = _settles(case)
+    c = case.piston.clearance
+
+    def gap(k: int, z: Array) -> Array:
+        return c + 1e-6 * (r.displacement[k] + z) / bore
+
+    # Linear in z between the band's ends (the taper and the axis both): the ends suffice.
+    films = _thrust_axis_minimum(r, gap, np.array([0.0]))
+    # Achieved 1e-15 relative; tolerance 1e-9.
+    assert r.min_film == pytest.approx(films, rel=1e-9)
+
+
+def test_the_relieved_jfo_example_settles_near_the_centre() -> None:
+    # The crown relief: δ(z) = 1 µm (1 − z/3 mm) above z = 3 mm. With it the mass-conserving
+    # film settles off the wall on every grid (docs/validation.md); at 24×8 e/C ≈ 0.2.
+    case = Case.from_toml(EXAMPLES / "baseline_jfo_relief.toml")
+    r = _settles(case)
+    assert r.summary.max_eccentricity_ratio < 0.3
+    c = case.piston.clearance
+
+    def gap(k: int, z: Array) -> Array:
+        return c + 1e-6 * np.clip(1.0 - z / 3e-3, 0.0, None)
+
+    films = _thrust_axis_minimum(r, gap, np.array([0.0, 3e-3]))
+    assert r.min_film == pytest.approx(films, rel=1e-9)
