@@ -588,3 +588,210 @@ fn a_starved_skirt_end_feeds_the_film_in_proportion_to_its_fill() {
     assert_eq!(a.pressure, b.pressure);
     assert_eq!(a.oil.unwrap().content, b.oil.unwrap().content);
 }
+
+mod tangent {
+    //! The tracked tangent of `jfo` steps (the implicit function theorem at the converged
+    //! semismooth Newton point, carried through the content remap) against central
+    //! differences of the same runs, the start content's fractions held: a consistency
+    //! check of the derivation, not of the physics.
+    use reynolds::{Cavitation, Grid, PistonParams, Profile, State, StepInput, Stepper};
+    use std::sync::Arc;
+
+    fn piston() -> PistonParams {
+        PistonParams {
+            mass: 0.043,
+            inertia_pin: 3.93e-6,
+            radius: 11.5e-3,
+            length: 22e-3,
+            pin_z: 11e-3,
+            cg_z: 11e-3,
+            clearance: 4e-6,
+            viscosity: 5e-3,
+        }
+    }
+
+    /// Steps of a suction stroke (the crown at the suction pressure, a quarter of the film
+    /// cavitated) whose band grows then shrinks (the remap moves oil across the lower end
+    /// each step).
+    fn inputs(n: usize) -> Vec<StepInput> {
+        (0..n)
+            .map(|k| {
+                let x = k as f64 / n as f64;
+                StepInput {
+                    crank_angle: 4.0 + 0.01 * k as f64,
+                    dt: 1.0 / (60.0 * 360.0),
+                    sliding_speed: 2.5 - 1.0 * x,
+                    displacement: None,
+                    band_end: 20e-3 + 1.5e-3 * (std::f64::consts::PI * x).sin(),
+                    p_top: 1.2e5,
+                    p_bottom: 1.148e5,
+                    axial_force: 50.0 - 20.0 * x,
+                    tan_beta: -0.06,
+                }
+            })
+            .collect()
+    }
+
+    /// A parabolic barrel of height `h` (m) with its crest at mid-length, tabulated.
+    fn barrel(h: f64, l: f64) -> Profile {
+        let table: Vec<(f64, f64)> = (0..=44)
+            .map(|k| {
+                let z = l * k as f64 / 44.0;
+                let s = (z - 0.5 * l) / (0.5 * l);
+                (z, h * s * s)
+            })
+            .collect();
+        Profile {
+            table: Arc::from(table),
+            ovality: 0.0,
+        }
+    }
+
+    struct Case {
+        grid: Grid,
+        profile: Profile,
+        /// Warm-up steps before the tracked run (the content then is no longer flooded).
+        warm: Vec<StepInput>,
+        run: Vec<StepInput>,
+    }
+
+    impl Case {
+        fn stepper(&self) -> Stepper {
+            let mut st = Stepper::new(piston(), self.grid, Cavitation::Jfo).unwrap();
+            st.set_profile(self.profile.clone()).unwrap();
+            st
+        }
+
+        /// The state and content where the tracked runs start.
+        fn start(&self) -> (State, Option<(Vec<f64>, f64)>) {
+            let c = piston().clearance;
+            let mut st = self.stepper();
+            st.set_state(State {
+                e_top: 0.3 * c,
+                e_bottom: -0.2 * c,
+                v_top: 0.0,
+                v_bottom: 0.0,
+            })
+            .unwrap();
+            st.run(&self.warm).unwrap();
+            (st.state(), st.content())
+        }
+
+        /// The end state of the run from `s0` with the content's fractions `content`, the
+        /// tangent when tracked, and the largest cavitated fraction of its steps.
+        fn go(
+            &self,
+            s0: State,
+            content: &Option<(Vec<f64>, f64)>,
+            track: bool,
+        ) -> ([f64; 4], Option<[[f64; 4]; 4]>, f64) {
+            let mut st = self.stepper();
+            st.track_tangent(track);
+            st.set_state(s0).unwrap();
+            match content {
+                Some((theta, band)) => st.set_content(theta, *band).unwrap(),
+                None => st.reset_content(),
+            }
+            let out = st.run(&self.run).unwrap();
+            let cav = out.iter().fold(0.0_f64, |a, o| a.max(o.cavitated_fraction));
+            let s = st.state();
+            (
+                [s.e_top, s.e_bottom, s.v_top, s.v_bottom],
+                st.tangent(),
+                cav,
+            )
+        }
+
+        /// Largest difference between the tangent and central differences, over the
+        /// departure of each column from the identity.
+        fn check(&self) -> f64 {
+            let (s0, content) = self.start();
+            let (_, t, cav) = self.go(s0, &content, true);
+            assert!(cav > 0.05, "the film must cavitate ({cav})");
+            let t = t.expect("jfo tracks its tangent");
+            let c = piston().clearance;
+            let dt = self.run[0].dt;
+            let mut worst: f64 = 0.0;
+            for col in 0..4 {
+                // 1e-4 C in the positions, a velocity moving them by as much over a step.
+                let h = if col < 2 { 1e-4 * c } else { 1e-4 * c / dt };
+                let shift = |sign: f64| {
+                    let mut s = s0;
+                    match col {
+                        0 => s.e_top += sign * h,
+                        1 => s.e_bottom += sign * h,
+                        2 => s.v_top += sign * h,
+                        _ => s.v_bottom += sign * h,
+                    }
+                    s
+                };
+                let (a, _, _) = self.go(shift(1.0), &content, false);
+                let (b, _, _) = self.go(shift(-1.0), &content, false);
+                let id = |r: usize| f64::from(u8::from(r == col));
+                let fd: Vec<f64> = (0..4).map(|r| (a[r] - b[r]) / (2.0 * h)).collect();
+                // Rows in one unit per column: positions and velocities over Δt.
+                let unit = |r: usize| if r < 2 { 1.0 } else { dt };
+                let scale = (0..4)
+                    .map(|r| ((t[r][col] - id(r)) * unit(r)).abs())
+                    .fold(0.0, f64::max);
+                assert!(
+                    scale > 1e-3 * unit(col),
+                    "the steps must move the state ({scale:e})"
+                );
+                for r in 0..4 {
+                    let err = ((t[r][col] - fd[r]) * unit(r)).abs() / scale;
+                    // Achieved ≤ 2.2e-7 (48×16, 50 steps), ≤ 6e-9 elsewhere: a factor 4.
+                    assert!(
+                        err < 1e-6,
+                        "d{r}/d{col}: tangent {} vs difference {} ({err:.1e})",
+                        t[r][col],
+                        fd[r]
+                    );
+                    worst = worst.max(err);
+                }
+            }
+            worst
+        }
+    }
+
+    #[test]
+    fn one_jfo_step_tangent_matches_central_differences() {
+        for (nt, nz) in [(24, 8), (48, 16)] {
+            for h in [0.0, 1e-6] {
+                let case = Case {
+                    grid: Grid::new(nt, nz).unwrap(),
+                    profile: if h == 0.0 {
+                        Profile::default()
+                    } else {
+                        barrel(h, 22e-3)
+                    },
+                    warm: inputs(12),
+                    run: inputs(13)[12..].to_vec(),
+                };
+                let worst = case.check();
+                eprintln!("{nt}x{nz} barrel {h:e}: one step, worst {worst:.2e}");
+            }
+        }
+    }
+
+    #[test]
+    fn jfo_run_tangent_matches_central_differences() {
+        for (nt, nz) in [(24, 8), (48, 16)] {
+            for h in [0.0, 1e-6] {
+                let all = inputs(60);
+                let case = Case {
+                    grid: Grid::new(nt, nz).unwrap(),
+                    profile: if h == 0.0 {
+                        Profile::default()
+                    } else {
+                        barrel(h, 22e-3)
+                    },
+                    warm: all[..10].to_vec(),
+                    run: all[10..].to_vec(),
+                };
+                let worst = case.check();
+                eprintln!("{nt}x{nz} barrel {h:e}: 50 steps, worst {worst:.2e}");
+            }
+        }
+    }
+}

@@ -208,3 +208,76 @@ pub fn volume(g: Grid, radius: f64, band_end: f64, m: &[f64]) -> f64 {
     }
     v
 }
+
+/// The derivative of `remap` (the content it leaves on the band of `input`) for
+/// perturbations `dm` of the content `m` (on the band `band_old`, at the positions of
+/// `input`) and `de` of the positions (m), exact: the remap is linear in `m` and, with the
+/// band ends prescribed, its pieces are fixed; the positions enter through `θ = m/h(z_j)`
+/// and the gap `h` it is multiplied by. Returns the perturbation of the remapped content
+/// (boundary rows: the supply's fraction of `∂h`).
+pub fn remap_tangent(
+    st: &Stencil,
+    input: &FilmInput,
+    m: &[f64],
+    band_old: f64,
+    dm: &[f64],
+    de: [f64; 2],
+    jfo: &Jfo,
+) -> Vec<f64> {
+    let g = st.grid;
+    let nz = g.n_z;
+    let z_new = input.band_end;
+    let l = input.piston_length;
+    let mut out = vec![0.0; g.half_nodes()];
+    if band_old == z_new {
+        out.copy_from_slice(dm);
+        return out;
+    }
+    let (dz_o, dz_n) = (band_old / (nz - 1) as f64, z_new / (nz - 1) as f64);
+    for i in 0..g.n_half() {
+        let (cos, cos2) = (st.cos[i], st.cos2[i]);
+        let h = |z: f64| input.film_cos(cos, cos2, z);
+        let dh = |z: f64| -(de[0] * (1.0 - z / l) + de[1] * z / l) * cos;
+        // (from, to, θ, ∂θ, interior?) as in `remap`.
+        let (crown, skirt) = (jfo.supply.crown.fraction(i), jfo.supply.skirt.fraction(i));
+        let mut old: Vec<(f64, f64, f64, f64, bool)> = Vec::with_capacity(nz + 1);
+        old.push((0.0, 0.5 * dz_o, crown, 0.0, false));
+        for j in 1..nz - 1 {
+            let zc = j as f64 * dz_o;
+            let k = g.node(i, j);
+            let hc = h(zc);
+            let dtheta = dm[k] / hc - m[k] * dh(zc) / (hc * hc);
+            old.push((zc - 0.5 * dz_o, zc + 0.5 * dz_o, m[k] / hc, dtheta, true));
+        }
+        old.push((band_old - 0.5 * dz_o, band_old, skirt, 0.0, false));
+        if z_new > band_old {
+            old.push((band_old, z_new, skirt, 0.0, false));
+        }
+        let mut edges: Vec<f64> = vec![0.5 * dz_n, z_new - 0.5 * dz_n, z_new];
+        edges.extend((1..nz - 1).map(|j| (j as f64 + 0.5) * dz_n));
+        for &(a, b, theta, dtheta, _) in &old {
+            let mut cuts: Vec<f64> = edges.iter().copied().filter(|&e| e > a && e < b).collect();
+            cuts.push(a);
+            cuts.push(b);
+            cuts.sort_by(f64::total_cmp);
+            for w in cuts.windows(2) {
+                let (lo, hi) = (w[0], w[1]);
+                if hi <= lo {
+                    continue;
+                }
+                let zm = 0.5 * (lo + hi);
+                // Interior cells of the new band only (the others carry no unknown).
+                if zm >= 0.5 * dz_n && zm < z_new - 0.5 * dz_n {
+                    let j = ((zm / dz_n) + 0.5).floor() as usize;
+                    out[g.node(i, j)] += (dtheta * h(zm) + theta * dh(zm)) * (hi - lo);
+                }
+            }
+        }
+        out[g.node(i, 0)] = crown * dh(0.0);
+        out[g.node(i, nz - 1)] = skirt * dh(z_new);
+        for j in 1..nz - 1 {
+            out[g.node(i, j)] /= dz_n;
+        }
+    }
+    out
+}

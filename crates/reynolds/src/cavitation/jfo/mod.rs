@@ -26,8 +26,8 @@ mod content;
 mod newton;
 mod problem;
 
-pub use content::{node_film, remap, volume, Content, Remap};
-pub use newton::{Coupling, Ncp, Seen, Solved};
+pub use content::{node_film, remap, remap_tangent, volume, Content, Remap};
+pub use newton::{Coupling, Linear, Ncp, PositionDerivative, Seen, Solved};
 pub use problem::{Pair, Problem};
 
 use crate::error::{invalid, pressure, Result};

@@ -40,6 +40,10 @@ pub struct Solved {
     pub violation: f64,
     /// Whether the Fischer–Burmeister iteration was needed.
     pub fallback: bool,
+    /// The split (`true`: cavitated, `P̂` eliminated) whose active-set system the band LU
+    /// holds factorised and the returned state solves exactly (`None` when the solve took
+    /// no step): `Problem::linearise` reuses that factorisation.
+    pub split: Option<Vec<bool>>,
 }
 
 impl Problem<'_> {
@@ -122,6 +126,8 @@ impl Problem<'_> {
         // Fischer–Burmeister iteration, and the residual left when giving up.
         let (mut min_steps, mut restarts, mut left) = (0_usize, 0_usize, f64::NAN);
         let mut iterations = max_iter;
+        // The split of the last active-set step taken (what `lu` holds factorised).
+        let mut split: Option<Vec<bool>> = None;
         for it in 1..=max_iter {
             if interrupted() {
                 return Err(Error::Interrupted);
@@ -154,6 +160,7 @@ impl Problem<'_> {
                     iterations: it - 1,
                     violation: self.violation(pair).max(0.0),
                     fallback,
+                    split,
                 });
             }
             if ncp == Ncp::FischerBurmeister && merit.converged {
@@ -165,24 +172,27 @@ impl Problem<'_> {
                     iterations: it,
                     violation: self.violation(pair).max(0.0),
                     fallback,
+                    split: Some(step.split),
                 });
             }
             let step = self.newton_step(lu, w, pair, *v, coupling, ncp)?;
             match ncp {
                 Ncp::Min => {
                     step.apply(pair, v, 1.0);
+                    split = Some(step.split);
                     min_steps += 1;
-                    let split: Vec<bool> = (0..g.half_nodes())
+                    let visited: Vec<bool> = (0..g.half_nodes())
                         .map(|k| pair.p[k] / self.p_ref <= pair.r[k] / self.r_ref)
                         .collect();
                     // A cycle, or a front that moves a cell per step: Fischer–Burmeister.
-                    if seen.repeats(&split) || min_steps >= Self::MIN_STEPS {
+                    if seen.repeats(&visited) || min_steps >= Self::MIN_STEPS {
                         ncp = Ncp::FischerBurmeister;
                         fallback = true;
                         (crawl, last_fb) = (0, f64::INFINITY);
                     }
                 }
                 Ncp::FischerBurmeister => {
+                    split = None;
                     // Armijo backtracking on the merit; when no step decreases it, or three
                     // steps in a row take off less than a tenth each (a crawl at the
                     // round-off of the balance), finish with the exact split step.
@@ -214,12 +224,14 @@ impl Problem<'_> {
                     if stalled {
                         let polish = self.newton_step(lu, w, pair, *v, coupling, Ncp::Min)?;
                         polish.apply(pair, v, 1.0);
+                        split = Some(polish.split);
                         let violation = self.violation(pair).max(0.0);
                         if violation <= Self::STALL_TOLERANCE {
                             return Ok(Solved {
                                 iterations: it + 1,
                                 violation,
                                 fallback,
+                                split,
                             });
                         }
                         if restarts >= Self::RESTARTS {
@@ -322,6 +334,7 @@ impl Problem<'_> {
         let mut rhs: Vec<f64> = res.iter().map(|x| -x).collect();
         // Per node: eliminate (0: P̂, 1: r̂), the ratio D_keep/D_elim, and −φ/D_elim.
         let mut plan = vec![(0u8, 0.0, 0.0); g.half_nodes()];
+        let mut split = vec![false; g.half_nodes()];
         let mut e_y = vec![[0.0; 2]; n];
         let mut e_rhs = [0.0; 2];
         let lmap = coupling.map(|c| c.d_loads());
@@ -332,6 +345,7 @@ impl Problem<'_> {
                 let u = g.unknown(i, j);
                 let (phi, dp, dr) = self.ncp(ncp, pair, k);
                 let (elim, d_elim, d_keep) = if dp >= dr { (0, dp, dr) } else { (1, dr, dp) };
+                split[k] = elim == 0;
                 let ratio = d_keep / d_elim;
                 let shift = -phi / d_elim;
                 plan[k] = (elim, ratio, shift);
@@ -411,7 +425,236 @@ impl Problem<'_> {
                 dr[k] = rh * self.r_ref;
             }
         }
-        Ok(Step { dp, dr, dv })
+        Ok(Step { dp, dr, dv, split })
+    }
+}
+
+/// The linearised response of a converged step to one perturbation of its data
+/// (`Problem::linearise`), unscaled.
+#[derive(Debug, Clone)]
+pub struct Linear {
+    /// Gauge pressure increments (Pa) at the half-ring nodes (0 on the boundary rows).
+    pub dp: Vec<f64>,
+    /// Void increments (m).
+    pub dr: Vec<f64>,
+    /// Velocity increments (m/s).
+    pub dv: [f64; 2],
+}
+
+/// The derivative of the step's equations in one position `e_w` at fixed unknowns.
+#[derive(Debug, Clone)]
+pub struct PositionDerivative {
+    /// `∂G/∂e_w` of the cell balances (unknown numbering, the stencil's scaling, per m).
+    pub balance: Vec<f64>,
+    /// `∂[F_h, M_h, F_f, M_f]/∂e_w` of the film's loads (N/m, N).
+    pub loads: [f64; 4],
+}
+
+impl Problem<'_> {
+    /// `∂h/∂e_w` at node `(i, j)` (dimensionless): `−φ_w(z) cos θ`.
+    #[inline]
+    fn dh_node(&self, w: usize, i: usize, j: usize) -> f64 {
+        let s = j as f64 * self.st.dz / self.input.piston_length;
+        -(if w == 0 { 1.0 - s } else { s }) * self.st.cos[i]
+    }
+
+    /// `∂h/∂e_w` at axial face `j + ½` of column `i` (dimensionless).
+    #[inline]
+    fn dh_face(&self, w: usize, i: usize, j: usize) -> f64 {
+        let s = (j as f64 + 0.5) * self.st.dz / self.input.piston_length;
+        -(if w == 0 { 1.0 - s } else { s }) * self.st.cos[i]
+    }
+
+    /// `∂h_k/∂e_w` at every half-ring node for a position perturbation `de` (m).
+    pub fn gap_derivative(&self, de: [f64; 2]) -> Vec<f64> {
+        let g = self.grid();
+        let mut out = vec![0.0; g.half_nodes()];
+        for i in 0..g.n_half() {
+            for j in 0..g.n_z {
+                out[g.node(i, j)] = self.dh_node(0, i, j) * de[0] + self.dh_node(1, i, j) * de[1];
+            }
+        }
+        out
+    }
+
+    /// `∂θ/∂e_w` of the oil fraction carried from node `(i, q)` at fixed void: `r h'/h²`
+    /// inside, 0 at the boundary rows (their supply is prescribed).
+    #[inline]
+    fn dtheta(&self, pair: &Pair, w: usize, i: usize, q: usize) -> f64 {
+        if !self.is_interior(q) {
+            return 0.0;
+        }
+        let k = self.grid().node(i, q);
+        pair.r[k] * self.dh_node(w, i, q) / (self.h[k] * self.h[k])
+    }
+
+    /// The derivative of the cell balances and the film's loads in the held positions
+    /// `e_w` (`w = 0` crown, `1` skirt bottom) at fixed `(P, r, v)`, exact: the stencil's
+    /// `h³` coefficients (`Stencil::position_sensitivities`), the Couette flux `h̄ θ` with
+    /// `θ = 1 − r/h`, the storage `h^{n+1}`, the Poiseuille friction
+    /// (`LoadWeights::position_derivative`) and the Couette shear `−θ μU/h`.
+    pub fn d_positions(&self, pair: &Pair) -> [PositionDerivative; 2] {
+        let g = self.grid();
+        let (m, nz) = (g.n_half(), g.n_z);
+        let p = self.pressure(pair);
+        let sens = self.st.position_sensitivities(self.input, &p);
+        let zeros = vec![0.0; g.half_nodes()];
+        let c = self.input.clearance;
+        let r = self.input.radius;
+        let one = |wi: usize| {
+            let mut balance = vec![0.0; g.n_unknowns()];
+            for i in 0..m {
+                for j in 1..nz - 1 {
+                    let k = g.node(i, j);
+                    let (qa, qb) = (self.upwind(j), self.upwind(j - 1));
+                    let (ta, tb) = (self.theta(pair, i, qa), self.theta(pair, i, qb));
+                    let (hfa, hfb) = (self.hf[i * (nz - 1) + j], self.hf[i * (nz - 1) + j - 1]);
+                    let (dfa, dfb) = (self.dh_face(wi, i, j) / c, self.dh_face(wi, i, j - 1) / c);
+                    // The stencil's sensitivity is −∂(K p − f)/∂e with the full film's
+                    // Couette source (θ = 1): remove θ's deficit, add θ's own derivative.
+                    let mut x = -sens[wi][k];
+                    x += self.cu[i] * (dfa * (1.0 - ta) - dfb * (1.0 - tb));
+                    x -= self.cu[i]
+                        * (hfa * self.dtheta(pair, wi, i, qa) - hfb * self.dtheta(pair, wi, i, qb));
+                    x += self.ct[i] * self.dh_node(wi, i, j);
+                    balance[g.unknown(i, j)] = x;
+                }
+            }
+            // Poiseuille friction: the full-film derivative less its Couette part.
+            let a = LoadWeights::position_derivative(self.st, self.input, &p, wi);
+            let b = LoadWeights::position_derivative(self.st, self.input, &zeros, wi);
+            let mut loads = [0.0, 0.0, a[2] - b[2], a[3] - b[3]];
+            for i in 0..m {
+                for face in 0..nz - 1 {
+                    let q = self.upwind(face);
+                    let th = self.theta(pair, i, q);
+                    let (sa, _) = self.shear(i, face);
+                    let h = c * self.hf[i * (nz - 1) + face];
+                    // a = −ring Δz μU/h: ∂a/∂e = −a h'/h.
+                    let da = -sa * self.dh_face(wi, i, face) / h;
+                    let d = da * th + sa * self.dtheta(pair, wi, i, q);
+                    loads[2] += d;
+                    loads[3] -= r * self.st.cos[i] * d;
+                }
+            }
+            PositionDerivative { balance, loads }
+        };
+        [one(0), one(1)]
+    }
+
+    /// The right-hand side `−(∂G/∂e de + ∂G/∂m dm)` of the linearised balances for a
+    /// perturbation `de` of the held positions (m) and `dm` of the start content (m, this
+    /// band's half-ring nodes); `d` from `d_positions`.
+    pub fn perturbation(&self, d: &[PositionDerivative; 2], de: [f64; 2], dm: &[f64]) -> Vec<f64> {
+        let g = self.grid();
+        let mut out = vec![0.0; g.n_unknowns()];
+        for i in 0..g.n_half() {
+            for j in 1..g.n_z - 1 {
+                let (k, u) = (g.node(i, j), g.unknown(i, j));
+                // The storage c_t (h^{n+1} − r − m^n): ∂G/∂m^n = −c_t.
+                out[u] = -(d[0].balance[u] * de[0] + d[1].balance[u] * de[1]) + self.ct[i] * dm[k];
+            }
+        }
+        out
+    }
+
+    /// The linearisation of a converged step (implicit function theorem): for each
+    /// right-hand side `(b_G, b_E)` (balance rows in the unknown numbering, equations of
+    /// motion) solves `J (dy, dv) = (b_G, 0, b_E)` with `J` the semismooth Newton's
+    /// Jacobian of the min function at the converged split — a cavitated node keeps
+    /// `dP = 0`, a full one `dr = 0`; at a degenerate node (`P̂ = r̂`) the min function's
+    /// own convention (cavitated) — and the equations of motion. With `split` the band LU
+    /// holds that split factorised (`Solved::split`) and is reused; otherwise it is
+    /// factorised once at the split of `pair`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn linearise(
+        &self,
+        lu: &mut BandLu,
+        w: &LoadWeights,
+        pair: &Pair,
+        coupling: &dyn Coupling,
+        split: Option<&[bool]>,
+        rhs: Vec<(Vec<f64>, [f64; 2])>,
+    ) -> Result<Vec<Linear>> {
+        let g = self.grid();
+        let n = g.n_unknowns();
+        let own: Vec<bool>;
+        let (split, factored) = match split {
+            Some(s) if s.len() == g.half_nodes() => (s, true),
+            _ => {
+                own = (0..g.half_nodes())
+                    .map(|k| pair.p[k] / self.p_ref <= pair.r[k] / self.r_ref)
+                    .collect();
+                (own.as_slice(), false)
+            }
+        };
+        if !factored {
+            lu.clear();
+        }
+        let l = coupling.d_loads();
+        let mut e_y = vec![[0.0; 2]; n];
+        for i in 0..g.n_half() {
+            for j in 1..g.n_z - 1 {
+                let k = g.node(i, j);
+                let u = g.unknown(i, j);
+                let keep = if split[k] { 1 } else { 0 };
+                if !factored {
+                    self.col(keep, i, j, &mut |row, x| lu.add(row, u, x));
+                }
+                let (dlp, dlr) = self.d_loads(w, i, j);
+                let dk = if keep == 1 { dlr } else { dlp };
+                for q in 0..2 {
+                    e_y[u][q] = (0..4).map(|t| l[q][t] * dk[t]).sum();
+                }
+            }
+        }
+        if !factored {
+            lu.factorize()?;
+        }
+        let ncol = rhs.len();
+        let [gt, gb] = self.d_velocity();
+        let mut cols: Vec<Vec<f64>> = rhs.iter().map(|(b, _)| b.clone()).collect();
+        cols.push(gt);
+        cols.push(gb);
+        lu.solve_many(&mut cols)?;
+        let mut a = coupling.d_velocity();
+        for u in 0..n {
+            for q in 0..2 {
+                a[q][0] -= e_y[u][q] * cols[ncol][u];
+                a[q][1] -= e_y[u][q] * cols[ncol + 1][u];
+            }
+        }
+        let schur = nalgebra::Matrix2::new(a[0][0], a[0][1], a[1][0], a[1][1]);
+        let Some(inv) = schur.try_inverse() else {
+            return Err(Error::LinearAlgebra(
+                "the linearised film–motion step is singular".into(),
+            ));
+        };
+        let mut out = Vec::with_capacity(ncol);
+        for (c, (_, be)) in rhs.iter().enumerate() {
+            let mut b = *be;
+            for u in 0..n {
+                for q in 0..2 {
+                    b[q] -= e_y[u][q] * cols[c][u];
+                }
+            }
+            let x = inv * nalgebra::Vector2::new(b[0], b[1]);
+            let dv = [x[0], x[1]];
+            let (mut dp, mut dr) = (vec![0.0; g.half_nodes()], vec![0.0; g.half_nodes()]);
+            for i in 0..g.n_half() {
+                for j in 1..g.n_z - 1 {
+                    let (k, u) = (g.node(i, j), g.unknown(i, j));
+                    let y = cols[c][u] - cols[ncol][u] * dv[0] - cols[ncol + 1][u] * dv[1];
+                    if split[k] {
+                        dr[k] = y * self.r_ref;
+                    } else {
+                        dp[k] = y * self.p_ref;
+                    }
+                }
+            }
+            out.push(Linear { dp, dr, dv });
+        }
+        Ok(out)
     }
 }
 
@@ -429,6 +672,8 @@ struct Step {
     dp: Vec<f64>,
     dr: Vec<f64>,
     dv: [f64; 2],
+    /// The split the step solved for (`true`: `P̂` eliminated).
+    split: Vec<bool>,
 }
 
 impl Step {

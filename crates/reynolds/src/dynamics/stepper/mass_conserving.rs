@@ -1,6 +1,7 @@
 //! The `jfo` step: the mass-conserving film and the equations of motion in one
 //! semismooth Newton, the content carried from the last step.
 
+use super::tangent::JfoStep;
 use super::*;
 
 impl Stepper {
@@ -29,6 +30,11 @@ impl Stepper {
         // The oil before the step, on the band it lived on; the remap moves some across
         // the ends.
         let v_old = jfo::volume(g, film.radius, content.band_end, &content.m);
+        // The content before the remap, for the tangent's remap.
+        let before = self
+            .tangent
+            .is_some()
+            .then(|| (content.m.clone(), content.band_end));
         let moved = jfo::remap(st, film, &mut content, &jfo);
         let mut lu = match self.lu.take() {
             Some(lu) => lu,
@@ -43,8 +49,6 @@ impl Stepper {
             motion,
             scale: self.newton_scale(motion, w, film),
         };
-        // The tangent of the mass-conserving step is not derived: drop it.
-        self.tangent = None;
         let solved = prob
             .solve(
                 &mut lu,
@@ -56,6 +60,24 @@ impl Stepper {
                 &solve::never,
             )
             .map_err(|e| e.at(s.crank_angle))?;
+        if let Some((m0, band0)) = before {
+            let step = JfoStep {
+                prob: &prob,
+                film,
+                st,
+                w,
+                pair: &pair,
+                coupling: &coupling,
+                split: solved.split.as_deref(),
+                m0: &m0,
+                band0,
+                dt: s.dt,
+            };
+            if self.advance_tangent_jfo(&mut lu, &step).is_err() {
+                // A singular linearisation (never seen): the tangent is unavailable.
+                self.tangent = None;
+            }
+        }
         self.lu = Some(lu);
         all_finite("the film pressure", &pair.p).map_err(|e| e.at(s.crank_angle))?;
         let loads = prob.loads(w, &pair);

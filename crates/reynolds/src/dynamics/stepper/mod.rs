@@ -81,6 +81,9 @@ pub struct Stepper {
     /// Whether to track the tangent of the steps, and the tangent since `set_state`.
     tracking: bool,
     tangent: Option<[[f64; 4]; 4]>,
+    /// `jfo`: the tangent of the content (per half-ring node, the four columns of
+    /// `tangent`; `None`: the start content's fractions held, set at the next step).
+    content_tangent: Option<Vec<[f64; 4]>>,
     last: Option<LastFilm>,
     /// Cap on Newton (mask) iterations per step.
     pub max_newton: usize,
@@ -141,6 +144,7 @@ impl Stepper {
             displacement_before: None,
             tracking: false,
             tangent: None,
+            content_tangent: None,
             last: None,
             max_newton: 60,
             tol: 1e-10,
@@ -246,12 +250,14 @@ impl Stepper {
         let film = self.film_at(&self.state, band_end);
         let st = Stencil::new(self.grid, &film);
         self.content = Some(Content::from_fractions(&st, &film, theta)?);
+        self.content_tangent = None;
         Ok(())
     }
 
     /// Floods the band again (`θ = 1`) at the next step.
     pub fn reset_content(&mut self) {
         self.content = None;
+        self.content_tangent = None;
     }
 
     /// Sets the state; the positions must leave a film on the whole piston. A `jfo`
@@ -283,6 +289,7 @@ impl Stepper {
         self.held.iter_mut().for_each(|h| *h = false);
         self.last = None;
         self.tangent = self.tracking.then_some(IDENTITY4);
+        self.content_tangent = None;
         Ok(())
     }
 

@@ -3,6 +3,22 @@
 
 use super::*;
 
+/// What the tangent of a `jfo` step needs from the step.
+pub(super) struct JfoStep<'a> {
+    pub(super) prob: &'a Problem<'a>,
+    pub(super) film: &'a FilmInput,
+    pub(super) st: &'a Stencil,
+    pub(super) w: &'a LoadWeights,
+    pub(super) pair: &'a jfo::Pair,
+    pub(super) coupling: &'a MotionCoupling<'a>,
+    /// The split the band LU holds factorised (`Solved::split`).
+    pub(super) split: Option<&'a [bool]>,
+    /// The content before the step's remap, and its band (m).
+    pub(super) m0: &'a [f64],
+    pub(super) band0: f64,
+    pub(super) dt: f64,
+}
+
 impl Stepper {
     /// `∂[F_h, M_h, F_f, M_f]/∂(e_t, e_b)` of the step's film (and contact) at fixed
     /// velocities: two more solves with the step's factorisation (docs/theory.md,
@@ -95,12 +111,114 @@ impl Stepper {
         }
     }
 
+    /// The tangent of a `jfo` step (docs/theory.md, "Settling the orbit"): the implicit
+    /// function theorem at the converged semismooth Newton point, `J (dy, dv) =
+    /// −∂F/∂(e, v⁰, m) d(e, v⁰, m)` with `J` the active-set Jacobian of the converged split
+    /// (its factorisation reused when the Newton left it), the content perturbation carried
+    /// through the remap of the band and the content after the step. The content's tangent
+    /// starts from the start content's fractions held (`m = θ h`: what `set_state` and
+    /// `set_content` hold fixed).
+    pub(super) fn advance_tangent_jfo(&mut self, lu: &mut BandLu, s: &JfoStep<'_>) -> Result<()> {
+        let Some(t) = self.tangent else {
+            return Ok(());
+        };
+        let g = self.grid;
+        let n = g.half_nodes();
+        let (nz, l) = (g.n_z, self.params.length);
+        let film = s.film;
+        let shape = |w: usize, z: f64| if w == 0 { 1.0 - z / l } else { z / l };
+        let dm0 = match self.content_tangent.take() {
+            Some(d) if d.len() == n => d,
+            _ => {
+                // Fractions held: dm = θ ∂h/∂e on the content's own band.
+                let dz = s.band0 / (nz - 1) as f64;
+                let mut d = vec![[0.0; 4]; n];
+                for i in 0..g.n_half() {
+                    let (cos, cos2) = (s.st.cos[i], s.st.cos2[i]);
+                    for j in 0..nz {
+                        let (k, z) = (g.node(i, j), j as f64 * dz);
+                        let theta = s.m0[k] / film.film_cos(cos, cos2, z);
+                        for (w, x) in d[k].iter_mut().take(2).enumerate() {
+                            *x = -theta * shape(w, z) * cos;
+                        }
+                    }
+                }
+                d
+            }
+        };
+        let pd = s.prob.d_positions(s.pair);
+        let contact: [[f64; 4]; 2] = self.asperity.map_or([[0.0; 4]; 2], |a| {
+            [
+                a.loads_derivative(film, s.st, 0),
+                a.loads_derivative(film, s.st, 1),
+            ]
+        });
+        let dl = s.coupling.d_loads();
+        let mdt = s.coupling.d_velocity();
+        let mut rhs = Vec::with_capacity(4);
+        for c in 0..4 {
+            let de = [t[0][c], t[1][c]];
+            let dv0 = [t[2][c], t[3][c]];
+            let dm: Vec<f64> = dm0.iter().map(|x| x[c]).collect();
+            let dmr = jfo::remap_tangent(s.st, film, s.m0, s.band0, &dm, de, &self.model.jfo);
+            let bg = s.prob.perturbation(&pd, de, &dmr);
+            let mut be = [0.0; 2];
+            for (q, b) in be.iter_mut().enumerate() {
+                let mut x = 0.0;
+                for tt in 0..4 {
+                    let dload = (pd[0].loads[tt] + contact[0][tt]) * de[0]
+                        + (pd[1].loads[tt] + contact[1][tt]) * de[1];
+                    x -= dl[q][tt] * dload;
+                }
+                // ∂E/∂v⁰ = −M/Δt.
+                *b = x + mdt[q][0] * dv0[0] + mdt[q][1] * dv0[1];
+            }
+            rhs.push((bg, be));
+        }
+        let lin = s
+            .prob
+            .linearise(lu, s.w, s.pair, s.coupling, s.split, rhs)?;
+        let mut new = [[0.0; 4]; 4];
+        let mut dm_new = vec![[0.0; 4]; n];
+        for (c, x) in lin.iter().enumerate() {
+            let de = [t[0][c] + s.dt * x.dv[0], t[1][c] + s.dt * x.dv[1]];
+            new[0][c] = de[0];
+            new[1][c] = de[1];
+            new[2][c] = x.dv[0];
+            new[3][c] = x.dv[1];
+            // The content after the step, `h^{n+1} − r` (the supply's fraction of the gap
+            // on the boundary rows), at the new positions.
+            let dh = s.prob.gap_derivative(de);
+            for i in 0..g.n_half() {
+                let (crown, skirt) = (
+                    s.prob.supply.crown.fraction(i),
+                    s.prob.supply.skirt.fraction(i),
+                );
+                for j in 0..nz {
+                    let k = g.node(i, j);
+                    dm_new[k][c] = if j == 0 {
+                        crown * dh[k]
+                    } else if j + 1 == nz {
+                        skirt * dh[k]
+                    } else {
+                        dh[k] - x.dr[k]
+                    };
+                }
+            }
+        }
+        self.tangent = Some(new);
+        self.content_tangent = Some(dm_new);
+        Ok(())
+    }
+
     /// Tracks the tangent of the steps from the current state on (`∂state/∂state_0`, a 4×4
-    /// matrix over `(e_t, e_b, v_t, v_b)`), reset to the identity by `set_state`. Not
-    /// available for `jfo` (its tangent is dropped to `None`).
+    /// matrix over `(e_t, e_b, v_t, v_b)`), reset to the identity by `set_state`. For `jfo`
+    /// the start content's oil fractions are held (the content's own perturbation is
+    /// carried from step to step).
     pub fn track_tangent(&mut self, on: bool) {
         self.tracking = on;
         self.tangent = on.then_some(IDENTITY4);
+        self.content_tangent = None;
     }
 
     /// The tracked tangent since the last `set_state`, if tracking and available.
