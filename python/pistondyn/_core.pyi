@@ -311,11 +311,12 @@ class Stepper:
     def track_tangent(self, on: bool) -> None:
         """Track the tangent of the steps, ``∂state/∂state₀`` over ``(e_top, e_bottom,
         v_top, v_bottom)`` (4×4), reset to the identity by ``set_state``: the cycle map's
-        Jacobian from one cycle (two more solves per step with its factorisation)."""
+        Jacobian from one cycle (two more solves per step with its factorisation; for
+        ``jfo`` the linearised coupled step, the start content's oil fractions held)."""
     @property
     def tangent(self) -> npt.NDArray[np.float64] | None:
         """The tracked tangent since the last ``set_state`` (4×4), or ``None`` when not
-        tracking or after a ``jfo`` step (whose tangent is not derived)."""
+        tracking (or a step's linearisation was singular)."""
     def last_film(self) -> dict[str, npt.NDArray[np.float64]] | None:
         """The film solved in the last step (positions held at the step's start, velocities
         of the step): ``theta`` ``(n_theta,)`` rad, ``z`` ``(n_z,)`` m, ``film`` and

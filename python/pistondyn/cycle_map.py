@@ -58,7 +58,8 @@ class StepperCycle:
     """``jfo``: the oil content at the cycle's end."""
     jacobian: Array | None = None
     """``∂P/∂x`` at ``start`` (2×2, the rates held) from the steps' tangent, when the map
-    tracks it (``numerics.jacobian = "tangent"``, every model but ``jfo``)."""
+    tracks it (``numerics.jacobian = "tangent"``; for ``jfo`` with the start content's oil
+    fractions held, as the finite-difference probes hold them)."""
 
     @property
     def content_periodicity(self) -> float:
@@ -128,9 +129,10 @@ class CaseMap:
         self.dt = 1.0 / (case.operating.speed * self.steps)
         self.drive: Drive = drive(case, self.phi)
         self.stepper = make_stepper(case)
-        self.tracking = case.numerics.jacobian == "tangent" and case.numerics.cavitation != "jfo"
+        self.tracking = case.numerics.jacobian == "tangent"
         """Cycles asked for their Jacobian carry it exactly (the stepper tracks its
-        tangent, about 60 % more per cycle)."""
+        tangent, about 60 % more per cycle for the superposed models; for ``jfo`` the
+        linearised step reuses the Newton's last factorisation)."""
         self._p_s = np.full(self.steps, case.suction_pressure)
         self.last_content_periodicity = math.nan
         """:attr:`StepperCycle.content_periodicity` of the last cycle (nan if it failed)."""

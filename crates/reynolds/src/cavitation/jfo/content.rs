@@ -209,74 +209,94 @@ pub fn volume(g: Grid, radius: f64, band_end: f64, m: &[f64]) -> f64 {
     v
 }
 
-/// The derivative of `remap` (the content it leaves on the band of `input`) for
-/// perturbations `dm` of the content `m` (on the band `band_old`, at the positions of
-/// `input`) and `de` of the positions (m), exact: the remap is linear in `m` and, with the
-/// band ends prescribed, its pieces are fixed; the positions enter through `θ = m/h(z_j)`
-/// and the gap `h` it is multiplied by. Returns the perturbation of the remapped content
-/// (boundary rows: the supply's fraction of `∂h`).
+/// The derivative of `remap` (the content it leaves on the band of `input`) along four
+/// perturbations at once: `dm[k][c]` of the content `m` (on the band `band_old`, at the
+/// positions of `input`) and `de[c]` of the positions (m), exact: the remap is linear in
+/// `m` and, with the band ends prescribed, its pieces are fixed; the positions enter
+/// through `θ = m/h(z_j)` and the gap `h` it is multiplied by. Returns the perturbations
+/// of the remapped content (boundary rows: the supply's fraction of `∂h`).
 pub fn remap_tangent(
     st: &Stencil,
     input: &FilmInput,
     m: &[f64],
     band_old: f64,
-    dm: &[f64],
-    de: [f64; 2],
+    dm: &[[f64; 4]],
+    de: &[[f64; 2]; 4],
     jfo: &Jfo,
-) -> Vec<f64> {
+) -> Vec<[f64; 4]> {
     let g = st.grid;
     let nz = g.n_z;
     let z_new = input.band_end;
     let l = input.piston_length;
-    let mut out = vec![0.0; g.half_nodes()];
     if band_old == z_new {
-        out.copy_from_slice(dm);
-        return out;
+        return dm.to_vec();
     }
+    let mut out = vec![[0.0; 4]; g.half_nodes()];
     let (dz_o, dz_n) = (band_old / (nz - 1) as f64, z_new / (nz - 1) as f64);
+    // The new band's cell edges, sorted; a piece of the old band is cut at those inside it.
+    let mut edges: Vec<f64> = vec![0.5 * dz_n, z_new - 0.5 * dz_n, z_new];
+    edges.extend((1..nz - 1).map(|j| (j as f64 + 0.5) * dz_n));
+    edges.sort_by(f64::total_cmp);
+    // Old pieces (from, to, old interior node or none), as in `remap`.
+    let mut pieces: Vec<(f64, f64, Option<usize>)> = Vec::with_capacity(nz + 1);
+    pieces.push((0.0, 0.5 * dz_o, None));
+    for j in 1..nz - 1 {
+        let zc = j as f64 * dz_o;
+        pieces.push((zc - 0.5 * dz_o, zc + 0.5 * dz_o, Some(j)));
+    }
+    pieces.push((band_old - 0.5 * dz_o, band_old, None));
+    if z_new > band_old {
+        pieces.push((band_old, z_new, None));
+    }
+    // The overlaps (from, to, new interior node, old piece), the same for every column.
+    let mut overlaps: Vec<(f64, f64, usize, usize)> = Vec::with_capacity(2 * nz + 4);
+    for (q, &(a, b, _)) in pieces.iter().enumerate() {
+        let mut lo = a;
+        for &e in edges
+            .iter()
+            .filter(|&&e| e > a && e < b)
+            .chain(std::iter::once(&b))
+        {
+            let zm = 0.5 * (lo + e);
+            // Interior cells of the new band only (the others carry no unknown).
+            if e > lo && zm >= 0.5 * dz_n && zm < z_new - 0.5 * dz_n {
+                overlaps.push((lo, e, ((zm / dz_n) + 0.5).floor() as usize, q));
+            }
+            lo = e;
+        }
+    }
+    let mut theta = vec![(0.0, [0.0; 4]); pieces.len()];
     for i in 0..g.n_half() {
         let (cos, cos2) = (st.cos[i], st.cos2[i]);
         let h = |z: f64| input.film_cos(cos, cos2, z);
-        let dh = |z: f64| -(de[0] * (1.0 - z / l) + de[1] * z / l) * cos;
-        // (from, to, θ, ∂θ, interior?) as in `remap`.
+        let dh = |z: f64, c: usize| -(de[c][0] * (1.0 - z / l) + de[c][1] * z / l) * cos;
         let (crown, skirt) = (jfo.supply.crown.fraction(i), jfo.supply.skirt.fraction(i));
-        let mut old: Vec<(f64, f64, f64, f64, bool)> = Vec::with_capacity(nz + 1);
-        old.push((0.0, 0.5 * dz_o, crown, 0.0, false));
-        for j in 1..nz - 1 {
-            let zc = j as f64 * dz_o;
+        for (q, &(_, _, node)) in pieces.iter().enumerate() {
+            theta[q] = match node {
+                Some(j) => {
+                    let (k, zc) = (g.node(i, j), j as f64 * dz_o);
+                    let hc = h(zc);
+                    let mut d = [0.0; 4];
+                    for (c, x) in d.iter_mut().enumerate() {
+                        *x = dm[k][c] / hc - m[k] * dh(zc, c) / (hc * hc);
+                    }
+                    (m[k] / hc, d)
+                }
+                None => (if q == 0 { crown } else { skirt }, [0.0; 4]),
+            };
+        }
+        for &(lo, hi, j, q) in &overlaps {
+            let zm = 0.5 * (lo + hi);
+            let (t, dt) = theta[q];
+            let hm = h(zm);
             let k = g.node(i, j);
-            let hc = h(zc);
-            let dtheta = dm[k] / hc - m[k] * dh(zc) / (hc * hc);
-            old.push((zc - 0.5 * dz_o, zc + 0.5 * dz_o, m[k] / hc, dtheta, true));
-        }
-        old.push((band_old - 0.5 * dz_o, band_old, skirt, 0.0, false));
-        if z_new > band_old {
-            old.push((band_old, z_new, skirt, 0.0, false));
-        }
-        let mut edges: Vec<f64> = vec![0.5 * dz_n, z_new - 0.5 * dz_n, z_new];
-        edges.extend((1..nz - 1).map(|j| (j as f64 + 0.5) * dz_n));
-        for &(a, b, theta, dtheta, _) in &old {
-            let mut cuts: Vec<f64> = edges.iter().copied().filter(|&e| e > a && e < b).collect();
-            cuts.push(a);
-            cuts.push(b);
-            cuts.sort_by(f64::total_cmp);
-            for w in cuts.windows(2) {
-                let (lo, hi) = (w[0], w[1]);
-                if hi <= lo {
-                    continue;
-                }
-                let zm = 0.5 * (lo + hi);
-                // Interior cells of the new band only (the others carry no unknown).
-                if zm >= 0.5 * dz_n && zm < z_new - 0.5 * dz_n {
-                    let j = ((zm / dz_n) + 0.5).floor() as usize;
-                    out[g.node(i, j)] += (dtheta * h(zm) + theta * dh(zm)) * (hi - lo);
-                }
+            for c in 0..4 {
+                out[k][c] += (dt[c] * hm + t * dh(zm, c)) * (hi - lo) / dz_n;
             }
         }
-        out[g.node(i, 0)] = crown * dh(0.0);
-        out[g.node(i, nz - 1)] = skirt * dh(z_new);
-        for j in 1..nz - 1 {
-            out[g.node(i, j)] /= dz_n;
+        for c in 0..4 {
+            out[g.node(i, 0)][c] = crown * dh(0.0, c);
+            out[g.node(i, nz - 1)][c] = skirt * dh(z_new, c);
         }
     }
     out

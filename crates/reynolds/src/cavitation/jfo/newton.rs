@@ -44,6 +44,9 @@ pub struct Solved {
     /// holds factorised and the returned state solves exactly (`None` when the solve took
     /// no step): `Problem::linearise` reuses that factorisation.
     pub split: Option<Vec<bool>>,
+    /// With `split` and a coupling: that system's solves of the velocity columns
+    /// `S⁻¹ ∂G/∂v` (unknown numbering), reused by `Problem::linearise`.
+    pub velocity_columns: Option<[Vec<f64>; 2]>,
 }
 
 impl Problem<'_> {
@@ -128,6 +131,7 @@ impl Problem<'_> {
         let mut iterations = max_iter;
         // The split of the last active-set step taken (what `lu` holds factorised).
         let mut split: Option<Vec<bool>> = None;
+        let mut columns: Option<[Vec<f64>; 2]> = None;
         for it in 1..=max_iter {
             if interrupted() {
                 return Err(Error::Interrupted);
@@ -161,6 +165,7 @@ impl Problem<'_> {
                     violation: self.violation(pair).max(0.0),
                     fallback,
                     split,
+                    velocity_columns: columns,
                 });
             }
             if ncp == Ncp::FischerBurmeister && merit.converged {
@@ -173,6 +178,7 @@ impl Problem<'_> {
                     violation: self.violation(pair).max(0.0),
                     fallback,
                     split: Some(step.split),
+                    velocity_columns: step.velocity,
                 });
             }
             let step = self.newton_step(lu, w, pair, *v, coupling, ncp)?;
@@ -180,6 +186,7 @@ impl Problem<'_> {
                 Ncp::Min => {
                     step.apply(pair, v, 1.0);
                     split = Some(step.split);
+                    columns = step.velocity;
                     min_steps += 1;
                     let visited: Vec<bool> = (0..g.half_nodes())
                         .map(|k| pair.p[k] / self.p_ref <= pair.r[k] / self.r_ref)
@@ -192,7 +199,7 @@ impl Problem<'_> {
                     }
                 }
                 Ncp::FischerBurmeister => {
-                    split = None;
+                    (split, columns) = (None, None);
                     // Armijo backtracking on the merit; when no step decreases it, or three
                     // steps in a row take off less than a tenth each (a crawl at the
                     // round-off of the balance), finish with the exact split step.
@@ -225,6 +232,7 @@ impl Problem<'_> {
                         let polish = self.newton_step(lu, w, pair, *v, coupling, Ncp::Min)?;
                         polish.apply(pair, v, 1.0);
                         split = Some(polish.split);
+                        columns = polish.velocity;
                         let violation = self.violation(pair).max(0.0);
                         if violation <= Self::STALL_TOLERANCE {
                             return Ok(Solved {
@@ -232,6 +240,7 @@ impl Problem<'_> {
                                 violation,
                                 fallback,
                                 split,
+                                velocity_columns: columns,
                             });
                         }
                         if restarts >= Self::RESTARTS {
@@ -372,10 +381,10 @@ impl Problem<'_> {
             }
         }
         lu.factorize()?;
-        let (dy, dv) = match coupling {
+        let (dy, dv, velocity) = match coupling {
             None => {
                 lu.solve_in_place(&mut rhs)?;
-                (rhs, [0.0, 0.0])
+                (rhs, [0.0, 0.0], None)
             }
             Some(c) => {
                 let [gt, gb] = self.d_velocity();
@@ -408,7 +417,7 @@ impl Problem<'_> {
                 for u in 0..n {
                     dy[u] -= t[u] * dv[0] + bo[u] * dv[1];
                 }
-                (dy, dv)
+                (dy, dv, Some([t, bo]))
             }
         };
         // Back to (ΔP, Δr), unscaled.
@@ -425,7 +434,13 @@ impl Problem<'_> {
                 dr[k] = rh * self.r_ref;
             }
         }
-        Ok(Step { dp, dr, dv, split })
+        Ok(Step {
+            dp,
+            dr,
+            dv,
+            split,
+            velocity,
+        })
     }
 }
 
@@ -565,7 +580,8 @@ impl Problem<'_> {
     /// `dP = 0`, a full one `dr = 0`; at a degenerate node (`P̂ = r̂`) the min function's
     /// own convention (cavitated) — and the equations of motion. With `split` the band LU
     /// holds that split factorised (`Solved::split`) and is reused; otherwise it is
-    /// factorised once at the split of `pair`.
+    /// factorised once at the split of `pair`; `velocity_columns` (`Solved::velocity_columns`)
+    /// spare the two solves of the velocity columns.
     #[allow(clippy::too_many_arguments)]
     pub fn linearise(
         &self,
@@ -574,6 +590,7 @@ impl Problem<'_> {
         pair: &Pair,
         coupling: &dyn Coupling,
         split: Option<&[bool]>,
+        velocity_columns: Option<&[Vec<f64>; 2]>,
         rhs: Vec<(Vec<f64>, [f64; 2])>,
     ) -> Result<Vec<Linear>> {
         let g = self.grid();
@@ -612,11 +629,20 @@ impl Problem<'_> {
             lu.factorize()?;
         }
         let ncol = rhs.len();
-        let [gt, gb] = self.d_velocity();
         let mut cols: Vec<Vec<f64>> = rhs.iter().map(|(b, _)| b.clone()).collect();
-        cols.push(gt);
-        cols.push(gb);
-        lu.solve_many(&mut cols)?;
+        match velocity_columns.filter(|c| factored && c[0].len() == n && c[1].len() == n) {
+            Some([t, b]) => {
+                lu.solve_many(&mut cols)?;
+                cols.push(t.clone());
+                cols.push(b.clone());
+            }
+            None => {
+                let [gt, gb] = self.d_velocity();
+                cols.push(gt);
+                cols.push(gb);
+                lu.solve_many(&mut cols)?;
+            }
+        }
         let mut a = coupling.d_velocity();
         for u in 0..n {
             for q in 0..2 {
@@ -674,6 +700,8 @@ struct Step {
     dv: [f64; 2],
     /// The split the step solved for (`true`: `P̂` eliminated).
     split: Vec<bool>,
+    /// `S⁻¹ ∂G/∂v` of that split (with a coupling).
+    velocity: Option<[Vec<f64>; 2]>,
 }
 
 impl Step {

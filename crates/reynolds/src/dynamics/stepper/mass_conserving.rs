@@ -69,6 +69,7 @@ impl Stepper {
                 pair: &pair,
                 coupling: &coupling,
                 split: solved.split.as_deref(),
+                velocity: solved.velocity_columns.as_ref(),
                 m0: &m0,
                 band0,
                 dt: s.dt,

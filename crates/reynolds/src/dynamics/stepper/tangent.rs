@@ -13,6 +13,8 @@ pub(super) struct JfoStep<'a> {
     pub(super) coupling: &'a MotionCoupling<'a>,
     /// The split the band LU holds factorised (`Solved::split`).
     pub(super) split: Option<&'a [bool]>,
+    /// Its solves of the velocity columns (`Solved::velocity_columns`).
+    pub(super) velocity: Option<&'a [Vec<f64>; 2]>,
     /// The content before the step's remap, and its band (m).
     pub(super) m0: &'a [f64],
     pub(super) band0: f64,
@@ -155,13 +157,13 @@ impl Stepper {
         });
         let dl = s.coupling.d_loads();
         let mdt = s.coupling.d_velocity();
+        let des: [[f64; 2]; 4] = std::array::from_fn(|c| [t[0][c], t[1][c]]);
+        let dmr = jfo::remap_tangent(s.st, film, s.m0, s.band0, &dm0, &des, &self.model.jfo);
         let mut rhs = Vec::with_capacity(4);
-        for c in 0..4 {
-            let de = [t[0][c], t[1][c]];
+        for (c, &de) in des.iter().enumerate() {
             let dv0 = [t[2][c], t[3][c]];
-            let dm: Vec<f64> = dm0.iter().map(|x| x[c]).collect();
-            let dmr = jfo::remap_tangent(s.st, film, s.m0, s.band0, &dm, de, &self.model.jfo);
-            let bg = s.prob.perturbation(&pd, de, &dmr);
+            let dm: Vec<f64> = dmr.iter().map(|x| x[c]).collect();
+            let bg = s.prob.perturbation(&pd, de, &dm);
             let mut be = [0.0; 2];
             for (q, b) in be.iter_mut().enumerate() {
                 let mut x = 0.0;
@@ -177,7 +179,7 @@ impl Stepper {
         }
         let lin = s
             .prob
-            .linearise(lu, s.w, s.pair, s.coupling, s.split, rhs)?;
+            .linearise(lu, s.w, s.pair, s.coupling, s.split, s.velocity, rhs)?;
         let mut new = [[0.0; 4]; 4];
         let mut dm_new = vec![[0.0; 4]; n];
         for (c, x) in lin.iter().enumerate() {
