@@ -10,8 +10,9 @@ saddle between them), and which one a running compressor sits on decides its min
 - **Unstable orbits** are found by Newton's method on the cycle map, `x ← x − (J − I)⁻¹ d`,
   which converges to saddles as readily as to nodes: from the midpoints between the
   attractors and from the starts that reached none. `J` comes with each cycle from the
-  stepper's tangent (docs/theory.md, "Time stepping"), or by finite differences for the
-  mass-conserving film.
+  stepper's tangent (docs/theory.md, "Time stepping"; for the mass-conserving film with
+  the start content's fractions held), or by finite differences with
+  ``numerics.jacobian = "differences"``.
 
 The search itself, :func:`find_fixed_points`, works on any map with its Jacobian and any
 way to follow it, so that it is tested on synthetic 2×2 maps with known fixed points.
