@@ -754,6 +754,92 @@ mod tangent {
         }
     }
 
+    /// `remap_tangent` against central differences of `remap` itself, for a band that
+    /// grows and one that shrinks, a part-filled content and starved ends (the remap is
+    /// affine in the content for prescribed band ends, its pieces fixed; the positions
+    /// enter through `θ = m/h` and the gap it multiplies).
+    #[test]
+    fn the_remap_derivative_matches_central_differences() {
+        use reynolds::assemble::Stencil;
+        use reynolds::cavitation::jfo::{self, Content, Jfo};
+        use reynolds::{EndFill, EndSupply, FilmInput};
+        let grid = Grid::new(24, 8).unwrap();
+        let c = 4e-6;
+        let film = |e: [f64; 2], band: f64| FilmInput {
+            radius: 11.5e-3,
+            clearance: c,
+            viscosity: 5e-3,
+            piston_length: 22e-3,
+            band_end: band,
+            pin_z: 11e-3,
+            e_top: e[0],
+            e_bottom: e[1],
+            de_top: 0.0,
+            de_bottom: 0.0,
+            sliding_speed: 2.0,
+            p_top: 1.2e5,
+            p_bottom: 1.148e5,
+            profile: barrel(1e-6, 22e-3),
+        };
+        let model = Jfo {
+            cavity_pressure: None,
+            supply: EndSupply {
+                crown: EndFill::Fraction(0.7),
+                skirt: EndFill::Fraction(0.9),
+            },
+        };
+        let e0 = [0.3 * c, -0.2 * c];
+        for (old, new) in [(19e-3, 20.3e-3), (20.3e-3, 19e-3)] {
+            let at = |e: [f64; 2]| film(e, old);
+            let st = Stencil::new(grid, &at(e0));
+            // A part-filled content at e0 (fractions between 0.35 and 1).
+            let h = jfo::node_film(&st, &at(e0));
+            let n = h.len();
+            let m: Vec<f64> = (0..n)
+                .map(|k| h[k] * (0.35 + 0.65 * ((k as f64 * 0.37).sin().abs())))
+                .collect();
+            // Four directions: positions only, content only, both, the other position.
+            let de = [[1.0, 0.0], [0.0, 0.0], [0.4, -0.7], [0.0, 1.0]];
+            let dm: Vec<[f64; 4]> = (0..n)
+                .map(|k| {
+                    // Per metre of the difference parameter, as the positions.
+                    let x = 0.3 * h[k] / c * (k as f64 * 0.11).cos();
+                    [0.0, x, -x, 0.5 * x]
+                })
+                .collect();
+            let got = jfo::remap_tangent(&st, &film(e0, new), &m, old, &dm, &de, &model);
+            let step = 1e-4 * c;
+            let remap_at = |sign: f64, col: usize| {
+                let e = [
+                    e0[0] + sign * step * de[col][0],
+                    e0[1] + sign * step * de[col][1],
+                ];
+                let mut content = Content {
+                    m: (0..n).map(|k| m[k] + sign * step * dm[k][col]).collect(),
+                    band_end: old,
+                    pair: None,
+                    previous: None,
+                };
+                let target = film(e, new);
+                jfo::remap(&Stencil::new(grid, &target), &target, &mut content, &model);
+                content.m
+            };
+            let mut worst: f64 = 0.0;
+            for col in 0..4 {
+                let (a, b) = (remap_at(1.0, col), remap_at(-1.0, col));
+                let scale = got.iter().map(|x| x[col].abs()).fold(0.0, f64::max);
+                for k in 0..n {
+                    let fd = (a[k] - b[k]) / (2.0 * step);
+                    let err = (got[k][col] - fd).abs() / scale;
+                    worst = worst.max(err);
+                }
+            }
+            // Achieved 5e-11 (round-off of the 1e-4 C difference); a margin of 200.
+            assert!(worst < 1e-8, "{old} -> {new}: worst {worst:e}");
+            eprintln!("remap {old} -> {new}: worst {worst:.1e}");
+        }
+    }
+
     #[test]
     fn one_jfo_step_tangent_matches_central_differences() {
         for (nt, nz) in [(24, 8), (48, 16)] {
