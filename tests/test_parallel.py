@@ -39,13 +39,14 @@ def test_settled_states_are_the_same_bits_on_one_and_two_threads() -> None:
 
 
 def test_the_finite_difference_probes_are_the_same_bits_on_one_and_two_threads() -> None:
-    # The mass-conserving film has no exact Jacobian: the probes run side by side.
+    # The probes (numerics.jacobian = "differences") run side by side.
     case = COARSE.replace(
         {
             "numerics.n_theta": 16,
             "numerics.n_z": 5,
             "numerics.cavitation": "jfo",
             "numerics.verdict_check": "off",
+            "numerics.jacobian": "differences",
         }
     )
     starts = [(-0.3 * 4e-6, -0.3 * 4e-6), (0.3 * 4e-6, 0.3 * 4e-6)]

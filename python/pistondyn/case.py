@@ -1038,7 +1038,8 @@ class Numerics(_Section):
         "tangent",
         "-",
         "the cycle map's Jacobian for 'envelope': the steps' 'tangent' (exact, with every "
-        "cycle; 'jfo' always uses 'differences') or forward 'differences' (two more cycles)",
+        "cycle; for 'jfo' with the start content's oil fractions held) or forward "
+        "'differences' (two more cycles)",
         one_of("tangent", "differences"),
     )
     sequencing: Literal["auto", "off"] = spec(
