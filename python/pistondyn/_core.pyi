@@ -159,6 +159,7 @@ class FilmSolver:
         skirt_fraction: float = 1.0,
         cavitation_threshold: Literal["gas_line", "cavity_pressure"] = "gas_line",
         return_pressure: bool = False,
+        content_transport: Literal["upwind", "limited"] = "upwind",
     ) -> FilmSolution:
         """Solve the film at one instant. SI units, absolute pressures.
 
@@ -176,6 +177,9 @@ class FilmSolver:
         both end pressures), ``crown_fraction`` and ``skirt_fraction`` the oil fractions
         supplied at the crown and at the band's lower end (0..1, 1: flooded; below 1 only
         with ``"jfo"``: the other models' ends are full).
+        ``content_transport`` (``"jfo"``): the face oil fraction of the Couette
+        transport, ``"upwind"`` (first order) or ``"limited"`` (van Leer, second order
+        where the content is smooth), as in ``Stepper``.
         ``cavitation_threshold``: where ``"gumbel"``/``"reynolds"`` cavitate, as in
         ``Stepper``: the paper's ``"gas_line"`` or ``"cavity_pressure"``, the constant
         ``cavity_pressure`` (default ``p_bottom``); a ``cavity_pressure`` with
@@ -208,7 +212,10 @@ class Stepper:
     ``crown_fraction``/``skirt_fraction`` (0..1, the oil fractions fed at the crown and at
     the band's lower end; below 1 only with ``"jfo"``) are the mass-conserving film's
     boundary data; its oil content is carried from step to step (``content``,
-    ``set_content``).
+    ``set_content``); ``content_transport`` the face oil fraction of its Couette
+    transport, ``"upwind"`` (the upwind node's, first order where the film cavitates) or
+    ``"limited"`` (a van Leer limited reconstruction: second order where the content is
+    smooth, the upwind node's at a jump).
     ``cavitation_threshold``: where ``"gumbel"``/``"reynolds"`` cavitate, the paper's
     ``"gas_line"`` or the constant ``"cavity_pressure"`` (to compare with ``"jfo"``).
     """
@@ -237,6 +244,7 @@ class Stepper:
         crown_fraction: float = 1.0,
         skirt_fraction: float = 1.0,
         cavitation_threshold: Literal["gas_line", "cavity_pressure"] = "gas_line",
+        content_transport: Literal["upwind", "limited"] = "upwind",
     ) -> Self: ...
     @property
     def solver(self) -> str:

@@ -979,6 +979,14 @@ class Numerics(_Section):
         "'cavity_pressure'",
         one_of("gas_line", "cavity_pressure"),
     )
+    content_transport: Literal["upwind", "limited"] = spec(
+        "upwind",
+        "-",
+        "'jfo': the oil fraction a Couette face flux carries, the upwind node's ('upwind', "
+        "first order in the axial spacing where the film cavitates) or a van Leer limited "
+        "reconstruction ('limited', second order where the content is smooth)",
+        one_of("upwind", "limited"),
+    )
     solver: Literal["auto", "banded", "direct"] = spec(
         "auto",
         "-",
@@ -1358,6 +1366,13 @@ class Case:
                 o.skirt_fraction,
                 "a starved skirt end (< 1) needs the mass-conserving film, "
                 f"numerics.cavitation = 'jfo' (it is {n.cavitation!r})",
+            )
+        if n.content_transport != "upwind" and n.cavitation != "jfo":
+            raise CaseError(
+                "numerics.content_transport",
+                n.content_transport,
+                "transports the mass-conserving film's content: needs numerics.cavitation = "
+                f"'jfo' (it is {n.cavitation!r})",
             )
         if n.cavitation == "jfo" and n.solver not in ("auto", "banded"):
             raise CaseError(

@@ -103,6 +103,7 @@ def make_stepper(case: Case) -> _core.Stepper:
         "crown_fraction": case.oil.crown_fraction,
         "skirt_fraction": case.oil.skirt_fraction,
         "cavitation_threshold": n.cavitation_threshold,
+        "content_transport": n.content_transport,
         # A straight, round skirt passes no profile: the kernel then computes h exactly as
         # without one (bit for bit).
         "profile": case.profile(),

@@ -120,7 +120,7 @@ impl PyFilmSolver {
     }
 
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (*, radius, clearance, viscosity, piston_length, band_end, pin_z, e_top, e_bottom, de_top, de_bottom, sliding_speed, p_top, p_bottom, profile=None, ovality=0.0, content=None, dt=None, cavity_pressure=None, crown_fraction=1.0, skirt_fraction=1.0, cavitation_threshold="gas_line", return_pressure=false))]
+    #[pyo3(signature = (*, radius, clearance, viscosity, piston_length, band_end, pin_z, e_top, e_bottom, de_top, de_bottom, sliding_speed, p_top, p_bottom, profile=None, ovality=0.0, content=None, dt=None, cavity_pressure=None, crown_fraction=1.0, skirt_fraction=1.0, cavitation_threshold="gas_line", return_pressure=false, content_transport="upwind"))]
     fn solve(
         &mut self,
         py: Python<'_>,
@@ -146,6 +146,7 @@ impl PyFilmSolver {
         #[pyo3(from_py_with = crate::arg::skirt_fraction)] skirt_fraction: f64,
         cavitation_threshold: &str,
         #[pyo3(from_py_with = crate::arg::return_pressure)] return_pressure: bool,
+        content_transport: &str,
     ) -> PyResult<FilmSolution> {
         let input = FilmInput {
             radius,
@@ -173,6 +174,7 @@ impl PyFilmSolver {
         let model = Jfo {
             cavity_pressure,
             supply: EndSupply::fractions(crown_fraction, skirt_fraction),
+            transport: content_transport.parse().map_err(crate::error::to_py)?,
         };
         let signals = Signals::new();
         let sol = py

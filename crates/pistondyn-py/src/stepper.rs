@@ -69,7 +69,7 @@ fn outputs_dict<'py>(py: Python<'py>, outs: &[StepOutput]) -> PyResult<Bound<'py
 impl PyStepper {
     #[new]
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (*, mass, inertia_pin, radius, length, pin_z, cg_z, clearance, viscosity, n_theta=48, n_z=16, cavitation="gumbel", solver="auto", friction_in_rod_force=true, gumbel_flows="linear", profile=None, ovality=0.0, asperity=None, cavity_pressure=None, crown_fraction=1.0, skirt_fraction=1.0, cavitation_threshold="gas_line"))]
+    #[pyo3(signature = (*, mass, inertia_pin, radius, length, pin_z, cg_z, clearance, viscosity, n_theta=48, n_z=16, cavitation="gumbel", solver="auto", friction_in_rod_force=true, gumbel_flows="linear", profile=None, ovality=0.0, asperity=None, cavity_pressure=None, crown_fraction=1.0, skirt_fraction=1.0, cavitation_threshold="gas_line", content_transport="upwind"))]
     fn new(
         #[pyo3(from_py_with = crate::arg::mass)] mass: f64,
         #[pyo3(from_py_with = crate::arg::inertia_pin)] inertia_pin: f64,
@@ -92,6 +92,7 @@ impl PyStepper {
         #[pyo3(from_py_with = crate::arg::crown_fraction)] crown_fraction: f64,
         #[pyo3(from_py_with = crate::arg::skirt_fraction)] skirt_fraction: f64,
         cavitation_threshold: &str,
+        content_transport: &str,
     ) -> PyResult<Self> {
         let params = PistonParams {
             mass,
@@ -113,6 +114,7 @@ impl PyStepper {
             jfo: Jfo {
                 cavity_pressure,
                 supply: EndSupply::fractions(crown_fraction, skirt_fraction),
+                transport: content_transport.parse().map_err(to_py)?,
             },
             threshold: cavitation_threshold.parse().map_err(to_py)?,
         };

@@ -25,10 +25,12 @@
 mod content;
 mod newton;
 mod problem;
+mod transport;
 
 pub use content::{node_film, remap, volume, Content, Remap};
 pub use newton::{Coupling, Ncp, Seen, Solved};
 pub use problem::{Pair, Problem};
+pub use transport::Transport;
 
 use crate::error::{invalid, pressure, Result};
 use crate::supply::EndSupply;
@@ -41,6 +43,8 @@ pub struct Jfo {
     pub cavity_pressure: Option<f64>,
     /// The oil fed at the crown and at the band's lower end.
     pub supply: EndSupply,
+    /// The face oil fraction of the Couette transport of the content.
+    pub transport: Transport,
 }
 
 impl Default for Jfo {
@@ -48,6 +52,7 @@ impl Default for Jfo {
         Self {
             cavity_pressure: None,
             supply: EndSupply::FLOODED,
+            transport: Transport::Upwind,
         }
     }
 }

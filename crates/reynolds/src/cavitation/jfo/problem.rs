@@ -2,6 +2,7 @@
 //! cell balance, its columns, loads and face flows.
 
 use super::content::node_film;
+use super::transport::Transport;
 use crate::assemble::Stencil;
 use crate::film::FilmInput;
 use crate::grid::Grid;
@@ -40,6 +41,10 @@ pub struct Problem<'a> {
     /// Scales of the complementarity variables: `P̂ = P/p_ref`, `r̂ = r/r_ref`.
     pub(super) p_ref: f64,
     pub(super) r_ref: f64,
+    /// The face oil fraction of the Couette transport (`with_transport`; upwind by default).
+    pub transport: Transport,
+    /// `Limited`: the face derivatives at the last residual's point (`linearize`).
+    pub(super) lin: std::cell::RefCell<Vec<[f64; 3]>>,
 }
 
 impl<'a> Problem<'a> {
@@ -87,7 +92,15 @@ impl<'a> Problem<'a> {
             m_old,
             p_ref,
             r_ref: c,
+            transport: Transport::Upwind,
+            lin: Default::default(),
         }
+    }
+
+    /// The problem with the Couette transport `transport`.
+    pub fn with_transport(mut self, transport: Transport) -> Self {
+        self.transport = transport;
+        self
     }
 
     pub(super) fn grid(&self) -> Grid {
@@ -214,13 +227,14 @@ impl<'a> Problem<'a> {
         let st = self.st;
         let p = self.pressure(pair);
         let h_new = self.gap_after(v);
+        self.linearize(pair);
         let mut out = vec![0.0; g.n_unknowns()];
         for i in 0..m {
             for j in 1..nz - 1 {
                 let k = g.node(i, j);
                 let mut x = st.apply(&p, i, j);
-                let above = self.hf[i * (nz - 1) + j] * self.theta(pair, i, self.upwind(j));
-                let below = self.hf[i * (nz - 1) + j - 1] * self.theta(pair, i, self.upwind(j - 1));
+                let above = self.hf[i * (nz - 1) + j] * self.face_theta(pair, i, j);
+                let below = self.hf[i * (nz - 1) + j - 1] * self.face_theta(pair, i, j - 1);
                 x -= self.cu[i] * (above - below);
                 x += self.ct[i] * (h_new[k] - pair.r[k] - self.m_old[k]);
                 out[g.unknown(i, j)] = x;
@@ -263,6 +277,10 @@ impl<'a> Problem<'a> {
         let k = g.node(i, j);
         let s = self.r_ref;
         add(g.unknown(i, j), -self.ct[i] * s);
+        if self.transport == Transport::Limited {
+            self.col_r_limited(i, j, add);
+            return;
+        }
         // Face f between nodes f and f + 1: row f carries −c_U h̄ θ, row f + 1 carries +.
         for face in [j - 1, j] {
             if self.upwind(face) != j {
@@ -275,6 +293,24 @@ impl<'a> Problem<'a> {
             }
             if self.is_interior(face + 1) {
                 add(g.unknown(i, face + 1), c);
+            }
+        }
+    }
+
+    /// `col_r`'s Couette part for `Transport::Limited`: the faces up to two nodes away
+    /// depend on the node's content. Rows two nodes away are outside the band LU's band when
+    /// it numbers the unknowns z-major (`n_z − 2 > n_theta/2 + 1`); they are left out there
+    /// (the Newton step is then inexact there and converges linearly).
+    fn col_r_limited(&self, i: usize, j: usize, add: &mut dyn FnMut(usize, f64)) {
+        let g = self.grid();
+        let nz = g.n_z;
+        let reach2 = crate::solve::BandLu::half_width(g) == nz - 2;
+        for (face, dtheta) in self.limited_faces(i, j) {
+            let c = self.cu[i] * self.hf[i * (nz - 1) + face] * dtheta;
+            for (row, x) in [(face, -c), (face + 1, c)] {
+                if self.is_interior(row) && (reach2 || row.abs_diff(j) < 2) {
+                    add(g.unknown(i, row), x);
+                }
             }
         }
     }
@@ -314,7 +350,7 @@ impl<'a> Problem<'a> {
         let (mut sf, mut sm) = (0.0, 0.0);
         for i in 0..g.n_half() {
             for face in 0..nz - 1 {
-                let th = self.theta(pair, i, self.upwind(face));
+                let th = self.face_theta(pair, i, face);
                 let (a, b) = self.shear(i, face);
                 sf += a * th;
                 sm += b * th;
@@ -344,6 +380,14 @@ impl<'a> Problem<'a> {
             *x *= self.p_ref;
         }
         let mut dr = [0.0; 4];
+        if self.transport == Transport::Limited {
+            for (face, dtheta) in self.limited_faces(i, j) {
+                let (a, b) = self.shear(i, face);
+                dr[2] += a * dtheta;
+                dr[3] += b * dtheta;
+            }
+            return (dp, dr);
+        }
         for face in [j - 1, j] {
             if self.upwind(face) == j {
                 let (a, b) = self.shear(i, face);
@@ -367,9 +411,7 @@ impl<'a> Problem<'a> {
             let flux = |face: usize| {
                 let (lo, hi) = (g.node(i, face), g.node(i, face + 1));
                 self.st.a_north(i, face) * (p[lo] - p[hi])
-                    - self.cu[i]
-                        * self.hf[i * (nz - 1) + face]
-                        * self.theta(pair, i, self.upwind(face))
+                    - self.cu[i] * self.hf[i * (nz - 1) + face] * self.face_theta(pair, i, face)
             };
             top += flux(0);
             bottom += flux(nz - 2);

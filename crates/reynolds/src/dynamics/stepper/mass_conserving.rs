@@ -35,6 +35,7 @@ impl Stepper {
             None => BandLu::new(g)?,
         };
         let mut prob = Problem::new(st, film, p_cav, jfo.supply, Some(s.dt), &content.m);
+        prob = prob.with_transport(jfo.transport);
         if let Some(last) = &content.pair {
             prob = prob.scaled_to(last);
         }
