@@ -685,3 +685,67 @@ fn limited_transport_is_second_order_in_the_cavity() {
         }
     }
 }
+
+/// The semismooth Newton with the limited transport's columns: on the steady slider the
+/// residual left after `k` steps (each run stopped at `k` iterations) falls quadratically
+/// once the split into full and cavitated nodes is found, as with the upwind node's.
+#[test]
+fn limited_transport_newton_converges_quadratically() {
+    use reynolds::cavitation::jfo::Transport;
+    use reynolds::Error;
+    let (height, crest) = (2e-6, 0.3 * L);
+    let profile = barrel(height, crest, 220);
+    let nz = 55;
+    let g = Grid::new(2 * (nz - 2), nz).unwrap();
+    let mut inp = busy();
+    inp.e_top = 0.0;
+    inp.e_bottom = 0.0;
+    inp.band_end = L;
+    inp.sliding_speed = -5.0;
+    inp.p_top = 1e5;
+    inp.p_bottom = 1e5;
+    inp.profile = profile;
+    for transport in [Transport::Upwind, Transport::Limited] {
+        let jfo = Jfo {
+            cavity_pressure: Some(0.0),
+            transport,
+            ..Jfo::default()
+        };
+        let mut history = Vec::new();
+        let mut done = None;
+        for k in 1..40 {
+            let mut s = FilmSolver::new(g, Cavitation::Jfo, Method::Banded).unwrap();
+            s.max_active_set_iterations = k;
+            match s.solve_jfo(&inp, &jfo, None, None, &never) {
+                Ok(sol) => {
+                    done = Some(sol.iterations);
+                    break;
+                }
+                Err(Error::Convergence { residual, .. }) => history.push(residual),
+                Err(e) => panic!("{e}"),
+            }
+        }
+        eprintln!(
+            "{transport:?}: {done:?} iterations, residuals {:?}",
+            history
+                .iter()
+                .map(|r| format!("{r:.1e}"))
+                .collect::<Vec<_>>()
+        );
+        // Achieved 7 (upwind) and 10 (limited) factorisations, no fallback needed.
+        let done = done.unwrap();
+        assert!(done <= 12, "{done}");
+        if transport == Transport::Limited {
+            // The split found, the residual's last steps: 7.7e-6 → 7.5e-7 → 5.2e-9 → done,
+            // r_{k+1} ≈ 1e4 r_k² (quadratic; a linear rate of 0.1 would leave 7.5e-8 and
+            // fail the bound 1e5 r_k² = 5.6e-8 of the last step).
+            let n = history.len();
+            for k in [n - 2, n - 1] {
+                assert!(
+                    history[k] < 1e5 * history[k - 1].powi(2),
+                    "not quadratic: {history:?}"
+                );
+            }
+        }
+    }
+}
