@@ -68,8 +68,11 @@ def slider_cavity_error(transport: str, n_z: int) -> tuple[float, float, float, 
     mid = np.arange(first + quarter, last - quarter + 1)
     exact = 2 * q / (u * (C + np.interp(z[mid], zt, dt)))
     err = float(np.max(np.abs(theta[mid] - exact)))
-    return err, float(np.min(sol.content)), float(np.max(sol.content)), sol.mass_residual / (
-        sol.flow_top
+    return (
+        err,
+        float(np.min(sol.content)),
+        float(np.max(sol.content)),
+        sol.mass_residual / (sol.flow_top),
     )
 
 
@@ -77,7 +80,7 @@ def test_limited_transport_is_second_order_where_upwind_is_first() -> None:
     for transport, lo, hi in (("upwind", 0.9, 1.1), ("limited", 1.8, 3.2)):
         runs = [slider_cavity_error(transport, n) for n in (28, 55, 109)]
         for _, tmin, tmax, balance in runs:
-            assert 0.0 <= tmin and tmax <= 1.0
+            assert tmin >= 0.0 and tmax <= 1.0
             # The steady balance to round-off (achieved ≤ 4e-15 of the flow).
             assert abs(balance) < 1e-13
         orders = [math.log2(runs[k][0] / runs[k + 1][0]) for k in range(2)]
@@ -198,7 +201,7 @@ def test_case_field_and_errors() -> None:
     )
     with pytest.raises(pistondyn.CaseError, match="content_transport"):
         jfo.replace({"numerics.content_transport": "central"})
-    with pytest.raises(pistondyn.CaseError, match="numerics.content_transport.*'jfo'"):
+    with pytest.raises(pistondyn.CaseError, match=r"numerics\.content_transport.*'jfo'"):
         Case().replace({"numerics.content_transport": "limited"})
     with pytest.raises(pistondyn.CaseError, match="content_transport"):
         stepper(Case(), "central")
