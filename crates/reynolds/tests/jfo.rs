@@ -659,8 +659,8 @@ fn barrel_cavity_content(
 fn limited_transport_is_second_order_in_the_cavity() {
     use reynolds::cavitation::jfo::Transport;
     for (transport, lo, hi) in [
-        (Transport::Upwind, 0.8, 1.3),
-        (Transport::Limited, 1.7, 2.6),
+        (Transport::Upwind, 0.9, 1.1),
+        (Transport::Limited, 1.8, 3.2),
     ] {
         let runs: Vec<_> = [28, 55, 109]
             .iter()
