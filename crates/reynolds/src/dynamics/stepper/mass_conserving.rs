@@ -76,6 +76,11 @@ impl Stepper {
         content.m = m_new;
         content.previous = content.pair.replace(pair);
         self.content = Some(content);
+        // A tangent of the step is not derived for the limited transport (its balance is
+        // nonlinear in the content): finite-difference probes take over.
+        if jfo.transport != jfo::Transport::Upwind {
+            self.tangent = None;
+        }
         let outcome = Outcome {
             loads,
             flows,
