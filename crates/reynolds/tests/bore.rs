@@ -352,6 +352,7 @@ fn jfo_carries_the_bores_sliding_squeeze_like_the_superposed_models() {
     jfo.jfo = Jfo {
         cavity_pressure: Some(1e4),
         supply: EndSupply::FLOODED,
+        ..Jfo::default()
     };
     let ((a, pa), (b, pb)) = (run(jfo), run(Model::new(Cavitation::None)));
     // The last step's pressures: the bore's wedge and squeeze are 0.13 MPa here.

@@ -47,6 +47,7 @@ impl Stepper {
             None => BandLu::new(g)?,
         };
         let mut prob = Problem::new(st, film, p_cav, jfo.supply, Some(s.dt), &content.m);
+        prob = prob.with_transport(jfo.transport);
         if let Some(last) = &content.pair {
             prob = prob.scaled_to(last);
         }
@@ -104,6 +105,11 @@ impl Stepper {
         content.m = m_new;
         content.previous = content.pair.replace(pair);
         self.content = Some(content);
+        // A tangent of the step is not derived for the limited transport (its balance is
+        // nonlinear in the content): finite-difference probes take over.
+        if jfo.transport != jfo::Transport::Upwind {
+            self.tangent = None;
+        }
         let outcome = Outcome {
             loads,
             flows,
