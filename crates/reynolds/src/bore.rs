@@ -32,22 +32,7 @@ impl Bore {
 
     /// `δ_b(ζ)` (m), linear between the pairs, constant beyond the ends.
     pub fn deviation(&self, zeta: f64) -> f64 {
-        let t = &self.table;
-        match t.len() {
-            0 => 0.0,
-            1 => t[0].1,
-            n => {
-                if zeta <= t[0].0 {
-                    return t[0].1;
-                }
-                if zeta >= t[n - 1].0 {
-                    return t[n - 1].1;
-                }
-                let k = t.partition_point(|&(zk, _)| zk <= zeta).clamp(1, n - 1);
-                let ((z0, d0), (z1, d1)) = (t[k - 1], t[k]);
-                d0 + (d1 - d0) * (zeta - z0) / (z1 - z0)
-            }
-        }
+        piecewise_linear(&self.table, zeta)
     }
 
     /// `∫ δ_b dζ` from `a` to `b` (m²), exact for the piecewise-linear deviation.
@@ -117,5 +102,26 @@ impl Bore {
             ));
         }
         Ok(())
+    }
+}
+
+/// The value at `x` of a table of `(x, y)` pairs with `x` increasing: linear between the
+/// pairs, constant beyond the ends, 0 for an empty table (the skirt's and the bore's
+/// profiles both).
+pub(crate) fn piecewise_linear(t: &[(f64, f64)], x: f64) -> f64 {
+    match t.len() {
+        0 => 0.0,
+        1 => t[0].1,
+        n => {
+            if x <= t[0].0 {
+                return t[0].1;
+            }
+            if x >= t[n - 1].0 {
+                return t[n - 1].1;
+            }
+            let k = t.partition_point(|&(xk, _)| xk <= x).clamp(1, n - 1);
+            let ((x0, y0), (x1, y1)) = (t[k - 1], t[k]);
+            y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+        }
     }
 }

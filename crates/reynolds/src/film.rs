@@ -48,22 +48,7 @@ impl Profile {
 
     /// `δ(z)` (m), linear between the table's pairs, constant beyond its ends.
     pub fn axial(&self, z: f64) -> f64 {
-        let t = &self.table;
-        match t.len() {
-            0 => 0.0,
-            1 => t[0].1,
-            n => {
-                if z <= t[0].0 {
-                    return t[0].1;
-                }
-                if z >= t[n - 1].0 {
-                    return t[n - 1].1;
-                }
-                let k = t.partition_point(|&(zk, _)| zk <= z).clamp(1, n - 1);
-                let ((z0, d0), (z1, d1)) = (t[k - 1], t[k]);
-                d0 + (d1 - d0) * (z - z0) / (z1 - z0)
-            }
-        }
+        crate::bore::piecewise_linear(&self.table, z)
     }
 
     /// Checks the table against the piston length `length` (m).
