@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import pytest
 
 R = 11.5e-3
@@ -41,4 +43,25 @@ def busy() -> dict[str, float]:
         de_bottom=-5e-5,
         sliding_speed=-3.0,
         p_top=8e5,
+    )
+
+
+def stepper(case: Any, **kw: object) -> Any:
+    """A kernel stepper for ``case``'s piston and oil on the 24×8 grid, the model options
+    ``kw`` passed as they are (``cavitation``, ``content_transport``, …)."""
+    from pistondyn import _core
+
+    p = case.piston
+    return _core.Stepper(
+        mass=p.mass,
+        inertia_pin=p.inertia,
+        radius=p.radius,
+        length=p.length,
+        pin_z=p.pin_z,
+        cg_z=p.cg,
+        clearance=p.clearance,
+        viscosity=case.oil.viscosity,
+        n_theta=24,
+        n_z=8,
+        **kw,  # type: ignore[arg-type]
     )

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import pistondyn
-from pistondyn import Case, _core
+from conftest import stepper
+from pistondyn import Case
 from pistondyn.kinematics import drive
 
 STEPS = 360
@@ -28,23 +29,6 @@ def cycle_inputs(case: Case) -> dict[str, object]:
         "axial_force": d.axial_force,
         "tan_beta": d.motion.tan_beta,
     }
-
-
-def stepper(case: Case, **kw: object) -> _core.Stepper:
-    p = case.piston
-    return _core.Stepper(
-        mass=p.mass,
-        inertia_pin=p.inertia,
-        radius=p.radius,
-        length=p.length,
-        pin_z=p.pin_z,
-        cg_z=p.cg,
-        clearance=p.clearance,
-        viscosity=case.oil.viscosity,
-        n_theta=24,
-        n_z=8,
-        **kw,  # type: ignore[arg-type]
-    )
 
 
 @pytest.fixture(scope="module")

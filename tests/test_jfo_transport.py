@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 import pistondyn
-from pistondyn import Case, _core
+from conftest import stepper
+from pistondyn import Case
 from pistondyn.kinematics import drive
 
 R, C, MU, L = 11.5e-3, 4e-6, 5e-3, 22e-3
@@ -123,24 +124,6 @@ def test_full_film_is_the_same_bits() -> None:
         assert getattr(a, key) == getattr(b, key), key
 
 
-def stepper(case: Case, transport: str) -> _core.Stepper:
-    p = case.piston
-    return _core.Stepper(
-        mass=p.mass,
-        inertia_pin=p.inertia,
-        radius=p.radius,
-        length=p.length,
-        pin_z=p.pin_z,
-        cg_z=p.cg,
-        clearance=p.clearance,
-        viscosity=case.oil.viscosity,
-        n_theta=24,
-        n_z=8,
-        cavitation="jfo",
-        content_transport=transport,  # type: ignore[arg-type]
-    )
-
-
 def test_oil_balance_and_bounds_over_a_cycle() -> None:
     case = Case()
     steps = 360
@@ -158,7 +141,7 @@ def test_oil_balance_and_bounds_over_a_cycle() -> None:
     }
     runs = {}
     for transport in ("upwind", "limited"):
-        s = stepper(case, transport)
+        s = stepper(case, cavitation="jfo", content_transport=transport)
         s.set_state(0.0, 0.0)
         outs = []
         # In chunks of 20 steps: θ within [0, 1] along the cycle, not only at its end.
@@ -204,4 +187,4 @@ def test_case_field_and_errors() -> None:
     with pytest.raises(pistondyn.CaseError, match=r"numerics\.content_transport.*'jfo'"):
         Case().replace({"numerics.content_transport": "limited"})
     with pytest.raises(pistondyn.CaseError, match="content_transport"):
-        stepper(Case(), "central")
+        stepper(Case(), cavitation="jfo", content_transport="central")
