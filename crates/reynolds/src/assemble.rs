@@ -48,6 +48,23 @@ pub struct Stencil {
     pub dz: f64,
     /// Axial node spacing over the radius, `Δz̄ = Δz/R`.
     pub dzb: f64,
+    /// The tables `rebuild` evaluates the coefficients from, kept for the next rebuild.
+    tables: Tables,
+}
+
+/// The per-film tables of `Stencil::rebuild` (reused: a rebuild allocates nothing).
+#[derive(Debug, Clone, Default)]
+struct Tables {
+    /// `cos(θ_i + Δθ/2)`: the angular faces (the grid's only).
+    cos_face: Vec<f64>,
+    /// `e(z)/C` at the nodes and at the axial faces.
+    e_node: Vec<f64>,
+    e_face: Vec<f64>,
+    /// The gap's deviation over `C` (skirt and bore) at the nodes and at the axial faces.
+    d_node: Vec<f64>,
+    d_face: Vec<f64>,
+    /// The bore's deviation over `C` at the axial faces (empty for a straight bore).
+    b_face: Vec<f64>,
 }
 
 /// The row scale of half-ring column `i`: half its ring weight (the symmetry columns 0
@@ -55,6 +72,12 @@ pub struct Stencil {
 #[inline]
 fn row_scale(grid: Grid, i: usize) -> f64 {
     0.5 * grid.ring_weight(i)
+}
+
+/// `cos 2θ`.
+#[inline]
+fn cos2(t: f64) -> f64 {
+    (2.0 * t).cos()
 }
 
 impl Stencil {
@@ -66,18 +89,65 @@ impl Stencil {
 
     /// Builds the stencil for `input` on `grid`. `input` must have been validated.
     pub fn new(grid: Grid, input: &FilmInput) -> Self {
+        let mut st = Self::for_grid(grid);
+        st.rebuild(input);
+        st
+    }
+
+    /// A stencil of `grid` with its storage allocated and the coefficients zero (`rebuild`
+    /// fills them).
+    pub fn for_grid(grid: Grid) -> Self {
+        let (m, nz) = (grid.n_half(), grid.n_z);
+        let dth = grid.dtheta();
+        let n = m * nz;
+        Self {
+            grid,
+            ae: vec![0.0; n],
+            an: vec![0.0; m * (nz - 1)],
+            src_couette: vec![0.0; n],
+            src_top: vec![0.0; n],
+            src_bottom: vec![0.0; n],
+            diag: vec![0.0; n],
+            cos: (0..m).map(|i| grid.theta(i).cos()).collect(),
+            cos2: (0..m).map(|i| cos2(grid.theta(i))).collect(),
+            couette: 0.0,
+            squeeze: 0.0,
+            dz: 0.0,
+            dzb: 0.0,
+            tables: Tables {
+                cos_face: (0..m).map(|i| (grid.theta(i) + 0.5 * dth).cos()).collect(),
+                e_node: Vec::with_capacity(nz),
+                e_face: Vec::with_capacity(nz - 1),
+                d_node: Vec::with_capacity(nz),
+                d_face: Vec::with_capacity(nz - 1),
+                b_face: Vec::with_capacity(nz - 1),
+            },
+        }
+    }
+
+    /// Rebuilds the coefficients and sources in place for `input` (validated), on the
+    /// stencil's own grid: the arithmetic of `new`, without allocating.
+    pub fn rebuild(&mut self, input: &FilmInput) {
+        let grid = self.grid;
         let (m, nz) = (grid.n_half(), grid.n_z);
         let r = input.radius;
         let c = input.clearance;
         let dth = grid.dtheta();
         let dz = input.band_end / (nz - 1) as f64;
         let dzb = dz / r;
-        let cos: Vec<f64> = (0..m).map(|i| grid.theta(i).cos()).collect();
-        let cos_face: Vec<f64> = (0..m).map(|i| (grid.theta(i) + 0.5 * dth).cos()).collect();
+        let Tables {
+            cos_face,
+            e_node,
+            e_face,
+            d_node,
+            d_face,
+            b_face,
+        } = &mut self.tables;
+        let cos = &self.cos;
         // e(z)/C at the nodes and at the axial faces.
         let ebar = |z: f64| input.eccentricity(z) / c;
-        let e_node: Vec<f64> = (0..nz).map(|j| ebar(j as f64 * dz)).collect();
-        let e_face: Vec<f64> = (0..nz - 1).map(|j| ebar((j as f64 + 0.5) * dz)).collect();
+        refill(e_node, (0..nz).map(|j| ebar(j as f64 * dz)));
+        refill(e_face, (0..nz - 1).map(|j| ebar((j as f64 + 0.5) * dz)));
         // The skirt's profile over C: δ(z)/C at nodes and faces, δ₂/C. Skipped entirely for
         // the straight, round skirt, whose arithmetic stays exactly as without a profile.
         let prof = &input.profile;
@@ -91,23 +161,18 @@ impl Stencil {
                 (prof.axial(z) + prof.bore_at(z)) / c
             }
         };
-        let d_node: Vec<f64> = (0..nz).map(|j| gap_dev(j as f64 * dz)).collect();
-        let d_face: Vec<f64> = (0..nz - 1)
-            .map(|j| gap_dev((j as f64 + 0.5) * dz))
-            .collect();
-        let b_face: Vec<f64> = if prof.bore.is_zero() {
-            Vec::new()
-        } else {
-            (0..nz - 1)
-                .map(|j| prof.bore_at((j as f64 + 0.5) * dz) / c)
-                .collect()
-        };
+        refill(d_node, (0..nz).map(|j| gap_dev(j as f64 * dz)));
+        refill(d_face, (0..nz - 1).map(|j| gap_dev((j as f64 + 0.5) * dz)));
+        b_face.clear();
+        if !prof.bore.is_zero() {
+            b_face.extend((0..nz - 1).map(|j| prof.bore_at((j as f64 + 0.5) * dz) / c));
+        }
         let d2 = prof.ovality / c;
-        let cos2 = |t: f64| (2.0 * t).cos();
         let scale = |i: usize| row_scale(grid, i);
 
-        let mut ae = vec![0.0; m * nz];
-        let mut an = vec![0.0; m * (nz - 1)];
+        let (ae, an) = (&mut self.ae, &mut self.an);
+        ae.fill(0.0);
+        an.fill(0.0);
         for i in 0..m {
             let (c2_face, c2) = (cos2(grid.theta(i) + 0.5 * dth), cos2(grid.theta(i)));
             for j in 0..nz {
@@ -130,10 +195,20 @@ impl Stencil {
 
         let couette = 6.0 * input.viscosity * input.sliding_speed * r / (c * c) * dth;
         let squeeze = 12.0 * input.viscosity * r * r / (c * c * c) * dth * dzb;
-        let mut src_couette = vec![0.0; m * nz];
-        let mut src_top = vec![0.0; m * nz];
-        let mut src_bottom = vec![0.0; m * nz];
-        let mut diag = vec![0.0; m * nz];
+        let (src_couette, src_top, src_bottom, diag) = (
+            &mut self.src_couette,
+            &mut self.src_top,
+            &mut self.src_bottom,
+            &mut self.diag,
+        );
+        for v in [
+            &mut *src_couette,
+            &mut *src_top,
+            &mut *src_bottom,
+            &mut *diag,
+        ] {
+            v.fill(0.0);
+        }
         for i in 0..m {
             let (sc, cs) = (scale(i), cos[i]);
             for j in 1..nz - 1 {
@@ -159,21 +234,19 @@ impl Stencil {
                 diag[k] = ae[k] + west + an[i * (nz - 1) + j] + an[i * (nz - 1) + j - 1];
             }
         }
-        Self {
-            grid,
-            ae,
-            an,
-            src_couette,
-            src_top,
-            src_bottom,
-            diag,
-            cos2: (0..m).map(|i| cos2(grid.theta(i))).collect(),
-            cos,
-            couette,
-            squeeze,
-            dz,
-            dzb,
-        }
+        self.couette = couette;
+        self.squeeze = squeeze;
+        self.dz = dz;
+        self.dzb = dzb;
+    }
+
+    /// The film thickness `h` (m) at axial face `j + ½` of half-ring column `i`: the one
+    /// evaluation of the face gaps for the shear, the conductances' position derivative
+    /// and the mass-conserving film's face flux (the conductances of `rebuild` take theirs
+    /// from the tables of `e/C` and `δ/C`, rounded otherwise: kept for their bits).
+    #[inline]
+    pub fn face_film(&self, input: &FilmInput, i: usize, j: usize) -> f64 {
+        input.film_cos(self.cos[i], self.cos2[i], (j as f64 + 0.5) * self.dz)
     }
 
     /// `a_N` (row-scaled) between `(i, j)` and `(i, j+1)`.
@@ -214,13 +287,28 @@ impl Stencil {
 
     /// Source `f` per node for the given squeeze velocities (m/s), without Dirichlet terms.
     pub fn source(&self, de_top: f64, de_bottom: f64) -> Vec<f64> {
-        self.src_couette
+        let mut f = vec![0.0; self.src_couette.len()];
+        self.source_into(de_top, de_bottom, &mut f);
+        f
+    }
+
+    /// `source` into `out` (a half-ring node field).
+    pub fn source_into(&self, de_top: f64, de_bottom: f64, out: &mut [f64]) {
+        let parts = self
+            .src_couette
             .iter()
             .zip(&self.src_top)
-            .zip(&self.src_bottom)
-            .map(|((c, t), b)| c + de_top * t + de_bottom * b)
-            .collect()
+            .zip(&self.src_bottom);
+        for (o, ((c, t), b)) in out.iter_mut().zip(parts) {
+            *o = c + de_top * t + de_bottom * b;
+        }
     }
+}
+
+/// Refills `v` from `it` (its capacity reused).
+fn refill(v: &mut Vec<f64>, it: impl Iterator<Item = f64>) {
+    v.clear();
+    v.extend(it);
 }
 
 impl Stencil {
@@ -246,14 +334,14 @@ impl Stencil {
         let mut dan = vec![0.0; m * (nz - 1)];
         for i in 0..m {
             let (tf, t) = (g.theta(i) + 0.5 * dth, g.theta(i));
-            let (cf, c2f, ct, c2t) = (tf.cos(), (2.0 * tf).cos(), t.cos(), (2.0 * t).cos());
+            let (cf, c2f, ct) = (tf.cos(), (2.0 * tf).cos(), t.cos());
             for j in 0..nz {
                 if i + 1 < m {
                     let h = hbar(cf, c2f, j as f64 * dz);
                     dae[g.node(i, j)] = 3.0 * h * h * (-cf / c) * dzb / dth;
                 }
                 if j + 1 < nz {
-                    let h = hbar(ct, c2t, (j as f64 + 0.5) * dz);
+                    let h = self.face_film(input, i, j) / c;
                     dan[i * (nz - 1) + j] = scale(i) * 3.0 * h * h * (-ct / c) * dth / dzb;
                 }
             }

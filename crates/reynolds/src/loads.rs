@@ -69,13 +69,15 @@ pub struct LoadWeights {
 
 impl LoadWeights {
     pub fn new(st: &Stencil, input: &FilmInput) -> Self {
-        let g = st.grid;
-        let nz = g.n_z;
-        let n = g.half_nodes();
-        let (r, dz) = (input.radius, st.dz);
-        let l = input.piston_length;
-        let mu_u = input.viscosity * input.sliding_speed;
-        let mut w = Self {
+        let mut w = Self::for_grid(st.grid);
+        w.rebuild(st, input);
+        w
+    }
+
+    /// Zero weights of `grid`'s half-ring nodes (`rebuild` fills them).
+    pub fn for_grid(grid: Grid) -> Self {
+        let n = grid.half_nodes();
+        Self {
             force: vec![0.0; n],
             moment: vec![0.0; n],
             friction: vec![0.0; n],
@@ -84,11 +86,24 @@ impl LoadWeights {
             force_bottom: vec![0.0; n],
             friction0: 0.0,
             friction_moment0: 0.0,
-        };
+        }
+    }
+
+    /// The weights of the film `input` on stencil `st` (of the weights' grid), in place:
+    /// the arithmetic of `new`, without allocating.
+    pub fn rebuild(&mut self, st: &Stencil, input: &FilmInput) {
+        let g = st.grid;
+        let nz = g.n_z;
+        let (r, dz) = (input.radius, st.dz);
+        let l = input.piston_length;
+        let mu_u = input.viscosity * input.sliding_speed;
+        let w = self;
+        w.friction0 = 0.0;
+        w.friction_moment0 = 0.0;
         for i in 0..g.n_half() {
-            let (cos, cos2) = (st.cos[i], st.cos2[i]);
+            let cos = st.cos[i];
             let ring = arc(g, r, i);
-            let h_face = |j: usize| input.film_cos(cos, cos2, (j as f64 + 0.5) * dz);
+            let h_face = |j: usize| st.face_film(input, i, j);
             for j in 0..nz {
                 let k = g.node(i, j);
                 let wz = trapezoid(g, dz, j);
@@ -114,7 +129,6 @@ impl LoadWeights {
                 w.friction_moment0 -= r * cos * ring * dz * tau0;
             }
         }
-        w
     }
 
     /// `[F_h, M_h, F_f, M_f]` of pressure field `p` (N, N·m).
@@ -334,12 +348,12 @@ impl LoadWeights {
         let shape = |z: f64| if w == 0 { 1.0 - z / l } else { z / l };
         let (mut ff, mut fm) = (0.0, 0.0);
         for i in 0..g.n_half() {
-            let (cos, cos2) = (st.cos[i], st.cos2[i]);
+            let cos = st.cos[i];
             let ring = arc(g, r, i);
             let mut col = 0.0;
             for j in 0..nz - 1 {
                 let zf = (j as f64 + 0.5) * dz;
-                let h = input.film_cos(cos, cos2, zf);
+                let h = st.face_film(input, i, j);
                 let dh = -shape(zf) * cos;
                 col +=
                     0.5 * dh * (p[g.node(i, j)] - p[g.node(i, j + 1)]) + dz * mu_u / (h * h) * dh;

@@ -158,8 +158,19 @@ impl Threshold {
 /// The cavitation threshold as a half-ring node field: the gas line, or the constant
 /// `constant` (Pa) in the interior (the end rows keep their Dirichlet pressures).
 pub fn threshold(stencil: &Stencil, input: &FilmInput, constant: Option<f64>) -> Vec<f64> {
+    let mut out = vec![0.0; stencil.grid.half_nodes()];
+    threshold_into(stencil, input, constant, &mut out);
+    out
+}
+
+/// `threshold` into the half-ring node field `out` (every node written).
+pub fn threshold_into(
+    stencil: &Stencil,
+    input: &FilmInput,
+    constant: Option<f64>,
+    out: &mut [f64],
+) {
     let g = stencil.grid;
-    let mut out = vec![0.0; g.half_nodes()];
     for i in 0..g.n_half() {
         for j in 0..g.n_z {
             let interior = j > 0 && j + 1 < g.n_z;
@@ -169,7 +180,6 @@ pub fn threshold(stencil: &Stencil, input: &FilmInput, constant: Option<f64>) ->
             };
         }
     }
-    out
 }
 
 /// The superposed models' part of the film solver and the stepper.

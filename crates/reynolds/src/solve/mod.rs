@@ -149,9 +149,22 @@ pub fn rhs(
     p_bottom: f64,
     active: Option<(&[bool], &[f64])>,
 ) -> Vec<f64> {
+    let mut b = vec![0.0; stencil.grid.n_unknowns()];
+    rhs_into(stencil, f, p_top, p_bottom, active, &mut b);
+    b
+}
+
+/// `rhs` into `b` (indexed by unknown; every entry written).
+pub fn rhs_into(
+    stencil: &Stencil,
+    f: &[f64],
+    p_top: f64,
+    p_bottom: f64,
+    active: Option<(&[bool], &[f64])>,
+    b: &mut [f64],
+) {
     let g = stencil.grid;
     let (m, nz) = (g.n_half(), g.n_z);
-    let mut b = vec![0.0; g.n_unknowns()];
     for i in 0..m {
         for j in 1..nz - 1 {
             let k = g.node(i, j);
@@ -191,13 +204,18 @@ pub fn rhs(
             b[u] = v;
         }
     }
-    b
 }
 
 /// Scatters the unknowns `x` into a half-ring node field with the given end pressures.
 pub fn scatter(grid: Grid, x: &[f64], p_top: f64, p_bottom: f64) -> Vec<f64> {
-    let nz = grid.n_z;
     let mut p = vec![0.0; grid.half_nodes()];
+    scatter_into(grid, x, p_top, p_bottom, &mut p);
+    p
+}
+
+/// `scatter` into the half-ring node field `p` (every node written).
+pub fn scatter_into(grid: Grid, x: &[f64], p_top: f64, p_bottom: f64, p: &mut [f64]) {
+    let nz = grid.n_z;
     for i in 0..grid.n_half() {
         p[grid.node(i, 0)] = p_top;
         p[grid.node(i, nz - 1)] = p_bottom;
@@ -205,7 +223,6 @@ pub fn scatter(grid: Grid, x: &[f64], p_top: f64, p_bottom: f64) -> Vec<f64> {
             p[grid.node(i, j)] = x[grid.unknown(i, j)];
         }
     }
-    p
 }
 
 /// Largest gauge pressure `max |p − p_ref|`, floored at round-off of the absolute values.
@@ -249,28 +266,67 @@ pub fn linear_parts(
     p_bottom: f64,
     held: Option<(&[bool], &[f64])>,
 ) -> Result<LinearParts> {
+    let mut buffers = PartsBuffers::new(st.grid);
+    let mut parts = LinearParts::zeros(st.grid);
+    linear_parts_into(factor, st, p_top, p_bottom, held, &mut buffers, &mut parts)?;
+    Ok(parts)
+}
+
+/// The right-hand sides of `linear_parts` (unknown numbering) and the zero held values of
+/// its velocity parts: reused by `linear_parts_into`.
+#[derive(Debug, Clone)]
+pub struct PartsBuffers {
+    cols: [Vec<f64>; 3],
+    zeros: Vec<f64>,
+}
+
+impl PartsBuffers {
+    pub fn new(grid: Grid) -> Self {
+        let n = grid.n_unknowns();
+        Self {
+            cols: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            zeros: vec![0.0; grid.half_nodes()],
+        }
+    }
+}
+
+impl LinearParts {
+    /// Zero parts of `grid`'s half-ring nodes.
+    pub fn zeros(grid: Grid) -> Self {
+        let n = grid.half_nodes();
+        Self {
+            base: vec![0.0; n],
+            top: vec![0.0; n],
+            bottom: vec![0.0; n],
+        }
+    }
+}
+
+/// `linear_parts` into `parts`, with the right-hand sides in `buffers` (of the stencil's
+/// grid): the same arithmetic, nothing allocated with the band factorisation.
+pub fn linear_parts_into(
+    factor: &mut Factor,
+    st: &Stencil,
+    p_top: f64,
+    p_bottom: f64,
+    held: Option<(&[bool], &[f64])>,
+    buffers: &mut PartsBuffers,
+    parts: &mut LinearParts,
+) -> Result<()> {
     let g = st.grid;
     factor.factorize(st, held.map(|(h, _)| h))?;
-    let zeros;
-    let held_zero = match held {
-        Some((h, _)) => {
-            zeros = vec![0.0; g.half_nodes()];
-            Some((h, zeros.as_slice()))
-        }
-        None => None,
-    };
-    let mut cols = vec![
-        rhs(st, &st.src_couette, p_top, p_bottom, held),
-        rhs(st, &st.src_top, 0.0, 0.0, held_zero),
-        rhs(st, &st.src_bottom, 0.0, 0.0, held_zero),
-    ];
-    factor.solve_many(&mut cols)?;
-    let [base, top, bottom] = [&cols[0], &cols[1], &cols[2]];
-    Ok(LinearParts {
-        base: scatter(g, base, p_top, p_bottom),
-        top: scatter(g, top, 0.0, 0.0),
-        bottom: scatter(g, bottom, 0.0, 0.0),
-    })
+    let PartsBuffers { cols, zeros } = buffers;
+    let held_zero = held.map(|(h, _)| (h, zeros.as_slice()));
+    let [c0, c1, c2] = &mut *cols;
+    rhs_into(st, &st.src_couette, p_top, p_bottom, held, c0);
+    rhs_into(st, &st.src_top, 0.0, 0.0, held_zero, c1);
+    rhs_into(st, &st.src_bottom, 0.0, 0.0, held_zero, c2);
+    factor.solve_many(&mut cols[..])?;
+    let [base, top, bottom] = &*cols;
+    scatter_into(g, base, p_top, p_bottom, &mut parts.base);
+    scatter_into(g, top, 0.0, 0.0, &mut parts.top);
+    scatter_into(g, bottom, 0.0, 0.0, &mut parts.bottom);
+    Ok(())
 }
 
 /// A factorisation of the film matrix: faer's sparse Cholesky or the band Cholesky.

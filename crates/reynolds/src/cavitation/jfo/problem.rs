@@ -63,8 +63,7 @@ impl<'a> Problem<'a> {
         let mut hf = vec![0.0; m * (nz - 1)];
         for i in 0..m {
             for j in 0..nz - 1 {
-                hf[i * (nz - 1) + j] =
-                    input.film_cos(st.cos[i], st.cos2[i], (j as f64 + 0.5) * st.dz) / c;
+                hf[i * (nz - 1) + j] = st.face_film(input, i, j) / c;
             }
         }
         // The stencil's Couette and squeeze coefficients: storage is the squeeze over Δt.

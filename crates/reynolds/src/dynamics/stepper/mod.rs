@@ -28,7 +28,7 @@ use crate::error::{all_finite, finite, invalid, positive, pressure, Error, Resul
 use crate::film::{FilmInput, Profile};
 use crate::grid::Grid;
 use crate::loads::{self, EndFlows, LoadWeights};
-use crate::solve::{self, linear_parts, BandLu, Factor, Interrupt, Method};
+use crate::solve::{self, linear_parts_into, BandLu, Factor, Interrupt, LinearParts, Method};
 use nalgebra::{Matrix2, Vector2};
 
 mod mass_conserving;
@@ -36,9 +36,11 @@ mod motion;
 mod record;
 mod superposed;
 mod tangent;
+mod workspace;
 
 use motion::{Motion, MotionCoupling};
 use record::{OilBalance, Outcome};
+use workspace::Workspace;
 
 /// The film solved in the last step: its input (positions held at the step's start,
 /// velocities of the step) and the pressure the loads were integrated from.
@@ -88,6 +90,8 @@ pub struct Stepper {
     /// `tangent`; `None`: the start content's fractions held, set at the next step).
     content_tangent: Option<Vec<[f64; 4]>>,
     last: Option<LastFilm>,
+    /// The step's buffers (made at the first step; `None` while a step holds them).
+    workspace: Option<Workspace>,
     /// Cap on Newton (mask) iterations per step.
     pub max_newton: usize,
     /// Relative tolerance on the velocity update.
@@ -150,6 +154,7 @@ impl Stepper {
             tangent: None,
             content_tangent: None,
             last: None,
+            workspace: None,
             max_newton: 60,
             tol: 1e-10,
         })
@@ -308,7 +313,10 @@ impl Stepper {
         }
         self.state = s;
         self.held.iter_mut().for_each(|h| *h = false);
-        self.last = None;
+        // The last film is forgotten; its pressure buffer goes back to the workspace.
+        if let (Some(last), Some(ws)) = (self.last.take(), self.workspace.as_mut()) {
+            ws.give_back(last.pressure);
+        }
         self.tangent = self.tracking.then_some(IDENTITY4);
         self.content_tangent = None;
         Ok(())
@@ -375,15 +383,31 @@ impl Stepper {
     fn try_step(&mut self, s: &StepInput) -> Result<StepOutput> {
         self.check_input(s)?;
         let film = self.held_film(s)?;
-        let st = Stencil::new(self.grid, &film);
-        let w = LoadWeights::new(&st, &film);
+        // The workspace leaves `self` for the step (its buffers are borrowed beside the
+        // stepper's own fields) and comes back whatever the outcome.
+        let mut ws = self
+            .workspace
+            .take()
+            .unwrap_or_else(|| Workspace::new(self.grid));
+        let out = self.step_in(s, &film, &mut ws);
+        self.workspace = Some(ws);
+        out
+    }
+
+    /// One step of the held film `film`, with the buffers of `ws`.
+    fn step_in(
+        &mut self,
+        s: &StepInput,
+        film: &FilmInput,
+        ws: &mut Workspace,
+    ) -> Result<StepOutput> {
+        ws.st.rebuild(film);
+        ws.w.rebuild(&ws.st, film);
+        let st = &ws.st;
         all_finite("the film equation's coefficients", &st.diag)
             .map_err(|e| e.at(s.crank_angle))?;
         // Contact at the held positions: constants of the step.
-        let contact = self
-            .asperity
-            .map(|a| a.loads(&film, &st))
-            .unwrap_or_default();
+        let contact = self.asperity.map(|a| a.loads(film, st)).unwrap_or_default();
         let motion = Motion::new(
             &self.params,
             &self.model,
@@ -393,16 +417,14 @@ impl Stepper {
         );
         let v0 = [self.state.v_top, self.state.v_bottom];
         let (v, outcome, newton, factorizations) = match self.model.cavitation.scheme() {
-            Scheme::MassConserving => self.film_jfo(s, &film, &st, &w, &motion, v0)?,
-            Scheme::Superposed(model) => {
-                self.film_superposed(model, s, &film, &st, &w, &motion, v0)?
-            }
+            Scheme::MassConserving => self.film_jfo(s, film, st, &ws.w, &motion, v0)?,
+            Scheme::Superposed(model) => self.film_superposed(model, s, film, ws, &motion, v0)?,
         };
         all_finite("the piston velocity", &v).map_err(|e| e.at(s.crank_angle))?;
         self.record(
             s,
-            &film,
-            &st,
+            film,
+            ws,
             &motion,
             &contact,
             outcome,

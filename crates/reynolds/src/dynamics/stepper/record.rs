@@ -35,7 +35,7 @@ impl Stepper {
         &mut self,
         s: &StepInput,
         film: &FilmInput,
-        st: &Stencil,
+        ws: &mut Workspace,
         motion: &Motion,
         contact: &ContactLoads,
         outcome: Outcome,
@@ -93,10 +93,16 @@ impl Stepper {
         }
         let mut solved = film.clone();
         (solved.de_top, solved.de_bottom) = (v[0], v[1]);
-        self.last = Some(LastFilm {
+        let cavitated_fraction = loads::flagged_fraction(&ws.st, &outcome.flags);
+        // The replaced film's pressure and the flags go back to the workspace.
+        ws.flags = outcome.flags;
+        let replaced = self.last.replace(LastFilm {
             input: solved,
             pressure: outcome.pressure,
         });
+        if let Some(old) = replaced {
+            ws.give_back(old.pressure);
+        }
         let nan = f64::NAN;
         let oil = outcome.oil;
         Ok(StepOutput {
@@ -123,7 +129,7 @@ impl Stepper {
             cavitation_violation: oil.map_or(0.0, |o| o.violation.max(0.0)),
             min_film,
             min_film_z,
-            cavitated_fraction: loads::flagged_fraction(st, &outcome.flags),
+            cavitated_fraction,
             newton_iterations,
             factorizations,
             residual: (r[0].abs() / peak).max(r[1].abs() / peak_m),

@@ -108,15 +108,15 @@ impl Stepper {
     }
 
     /// The superposed models (`none`, `gumbel`, `reynolds`): the held-set iteration around
-    /// the superposition (one pass for a model without a held set).
+    /// the superposition (one pass for a model without a held set), in the buffers of `ws`
+    /// (its stencil and load weights already the held film's).
     #[allow(clippy::type_complexity, clippy::too_many_arguments)]
     pub(super) fn film_superposed(
         &mut self,
         model: Superposed,
         s: &StepInput,
         film: &FilmInput,
-        st: &Stencil,
-        w: &LoadWeights,
+        ws: &mut Workspace,
         motion: &Motion,
         mut v: [f64; 2],
     ) -> Result<([f64; 2], Outcome, usize, usize)> {
@@ -129,17 +129,30 @@ impl Stepper {
                     .map_err(|e| e.at(s.crank_angle))?,
             ),
         };
-        let gas = cavitation::threshold(st, film, constant);
+        let mut p_load = ws.take_load(self.grid.half_nodes());
+        let Workspace {
+            st,
+            w,
+            gas,
+            parts,
+            buffers,
+            p,
+            scratch,
+            f,
+            flags,
+            ..
+        } = ws;
+        let (st, w) = (&*st, &*w);
+        cavitation::threshold_into(st, film, constant, gas);
+        let gas = &*gas;
         if !model.holds_set() {
             self.held.iter_mut().for_each(|h| *h = false);
         }
         let n = self.grid.half_nodes();
-        let mut scratch = (vec![0.0; n], vec![0.0; n]);
-        let mut p = vec![0.0; n];
         let (mut newton, mut factorizations) = (0, 0);
         loop {
             let held = self.held.iter().any(|&h| h).then_some(self.held.as_slice());
-            let parts = linear_parts(
+            linear_parts_into(
                 self.factor.as_mut().ok_or_else(|| {
                     Error::Internal("a superposed step without a factorisation".into())
                 })?,
@@ -147,24 +160,26 @@ impl Stepper {
                 film.p_top,
                 film.p_bottom,
                 held.map(|h| (h, gas.as_slice())),
+                buffers,
+                parts,
             )?;
             factorizations += 1;
             all_finite("the film pressure", &parts.base).map_err(|e| e.at(s.crank_angle))?;
-            let resp = model.response(&parts, w, &gas);
-            let (v_new, its) = self.solve_velocities(s, motion, &resp, v, newton, &mut scratch)?;
+            let resp = model.response(&*parts, w, gas);
+            let (v_new, its) = self.solve_velocities(s, motion, &resp, v, newton, scratch)?;
             v = v_new;
             newton += its;
-            parts.combine(v, &mut p);
+            parts.combine(v, p);
             let done = !model.holds_set() || {
-                let f = st.source(v[0], v[1]);
+                st.source_into(v[0], v[1], f);
                 let ends = (film.p_top, film.p_bottom);
-                !model.update_set(st, &p, &f, &gas, ends, &mut self.held)
+                !model.update_set(st, p, f, gas, ends, &mut self.held)
             };
             if done {
                 if self.tangent.is_some() {
                     let (_, d) = resp.eval(v, &mut scratch.0, &mut scratch.1);
                     let jac = motion.jacobian(d);
-                    let fe = self.film_position_derivative(model, st, film, w, &p, &gas)?;
+                    let fe = self.film_position_derivative(model, st, film, w, p, gas)?;
                     self.advance_tangent(motion, &jac, fe, s.dt);
                 }
                 break;
@@ -178,11 +193,14 @@ impl Stepper {
                 });
             }
         }
-        let (mut p_load, mut flags) = (vec![0.0; n], vec![false; n]);
-        model.load_field(&p, &gas, &self.held, &mut p_load, &mut flags);
+        // The load field and flags are lent to the record, which gives them back.
+        let mut flags = std::mem::take(flags);
+        flags.resize(n, false);
+        model.load_field(p, gas, &self.held, &mut p_load, &mut flags);
+        let p = &*p;
         let mut solved = film.clone();
         (solved.de_top, solved.de_bottom) = (v[0], v[1]);
-        let p_flow = model.flow_field(&p, &p_load, self.model.gumbel_flows);
+        let p_flow = model.flow_field(p, &p_load, self.model.gumbel_flows);
         let bore = loads::end_flows(&solved, st, p_flow);
         let dz1 = self.band_end_before.map_or(0.0, |z0| film.band_end - z0);
         let flows = match (s.displacement, self.displacement_before) {
