@@ -7,6 +7,12 @@ per core. ``python benchmarks/bench_simulate.py sequencing [runs]``: the settled
 with and without grid sequencing (``settle_case(sequencing="auto" | "off")``) at 48×16,
 72×24 and 144×48, the best of ``runs`` (default 3) each, with the figures' differences,
 the load average and a pure-Python calibration loop (the machine is shared).
+``python benchmarks/bench_simulate.py parallel``: ``pistondyn states`` on the baseline with
+``--threads 1`` and ``--threads 2``, beside the machine's capacity (two busy processes at
+once against one after the other), measured before and after the states runs.
+``python benchmarks/bench_simulate.py cpu [runs]``: one cycle's CPU time of the calling
+thread (the least of ``runs``, default 5; less sensitive to a shared machine's load than
+the wall time) at 48×16 and 72×24, without and with the tangent, and per step.
 """
 
 from __future__ import annotations
@@ -15,6 +21,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -162,7 +169,86 @@ def sweep_table2(jobs: int) -> float:
     return float(res.stdout.strip().splitlines()[-1])
 
 
+# One busy single-threaded process: the settled baseline on one core.
+BUSY = "from pistondyn import Case, simulate; simulate(Case(), threads=1)"
+
+
+def capacity() -> dict[str, float]:
+    """Two busy processes one after the other against both at once (wall times, s): the
+    machine's capacity for two (2.0 on two free cores)."""
+    env = dict(os.environ, RAYON_NUM_THREADS="1")
+    cmd = [sys.executable, "-c", BUSY]
+    t0 = time.perf_counter()
+    for _ in range(2):
+        subprocess.run(cmd, env=env, check=True)
+    serial = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    procs = [subprocess.Popen(cmd, env=env) for _ in range(2)]
+    for proc in procs:
+        if proc.wait() != 0:
+            raise RuntimeError("a busy process failed")
+    together = time.perf_counter() - t0
+    return {"serial": serial, "together": together, "capacity": serial / together}
+
+
+def states(threads: int) -> float:
+    """Wall time (s) of ``pistondyn states`` on the baseline with ``--threads threads``."""
+    exe = os.path.join(os.path.dirname(sys.executable), "pistondyn")
+    with tempfile.TemporaryDirectory() as out:
+        t0 = time.perf_counter()
+        subprocess.run(
+            [exe, "states", "--threads", str(threads), "--quiet", "--out", out],
+            check=True,
+            capture_output=True,
+        )
+        return time.perf_counter() - t0
+
+
+def cpu(runs: int) -> None:
+    """One cycle's CPU time of this thread, the least of ``runs``, from the thrust-side orbit
+    (one core: the band factorisation runs on the calling thread)."""
+    for nt, nz in [(48, 16), (72, 24)]:
+        cm = CaseMap(Case().replace({"numerics.n_theta": nt, "numerics.n_z": nz}))
+        c = cm.case.piston.clearance
+        start = (0.45 * c, 0.35 * c, 0.0, 0.0)
+        steps = cm.case.numerics.steps_per_cycle
+        for jacobian in (False, True):
+            cm(start, jacobian=jacobian)
+            best = float("inf")
+            for _ in range(runs):
+                t0 = time.thread_time()
+                cm(start, jacobian=jacobian)
+                best = min(best, time.thread_time() - t0)
+            label = "with the tangent" if jacobian else "plain"
+            print(
+                f"  {nt}x{nz} {label}: {best * 1e3:.1f} ms a cycle, "
+                f"{best / steps * 1e6:.1f} us a step"
+            )
+
+
+def parallel() -> None:
+    print(f"load average {os.getloadavg()[0]:.2f}")
+    cap = capacity()
+    print(
+        f"capacity: two busy processes one after the other {cap['serial']:.2f} s, at once "
+        f"{cap['together']:.2f} s: {cap['capacity']:.2f}x"
+    )
+    one, two = states(1), states(2)
+    print(f"pistondyn states: --threads 1 {one:.2f} s, --threads 2 {two:.2f} s: {one / two:.2f}x")
+    cap = capacity()
+    print(
+        f"capacity again: {cap['serial']:.2f} s / {cap['together']:.2f} s: "
+        f"{cap['capacity']:.2f}x; load average {os.getloadavg()[0]:.2f}"
+    )
+
+
 def main() -> None:
+    if len(sys.argv) == 2 and sys.argv[1] == "parallel":
+        parallel()
+        return
+    if len(sys.argv) >= 2 and sys.argv[1] == "cpu":
+        cpu(int(sys.argv[2]) if len(sys.argv) > 2 else 5)
+        return
     if len(sys.argv) == 3 and sys.argv[1] == "--child":
         child(sys.argv[2])
         return
