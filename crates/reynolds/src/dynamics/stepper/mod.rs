@@ -366,9 +366,6 @@ impl Stepper {
         Ok(film)
     }
 
-    /// Newton on the velocities for one set of linear parts, with a backtracking line
-    /// search (for `gumbel` the residual is piecewise linear in `v`, and a plain
-    /// semi-smooth Newton can cycle between masks). Returns `v` and the iterations used.
     /// Advances one crank step. A failed step leaves the stepper as it was (state and
     /// `jfo` content).
     pub fn step(&mut self, s: &StepInput) -> Result<StepOutput> {
