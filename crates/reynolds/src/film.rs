@@ -90,7 +90,7 @@ impl Profile {
     }
 
     /// Breakpoints of `δ` and of `δ_b(s + z)` strictly inside `(0, z1)`.
-    fn breakpoints(&self, z1: f64) -> impl Iterator<Item = f64> + '_ {
+    pub(crate) fn breakpoints(&self, z1: f64) -> impl Iterator<Item = f64> + '_ {
         let bore = self.bore.breakpoints().map(move |zeta| zeta - self.crown);
         self.table
             .iter()

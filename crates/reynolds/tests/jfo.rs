@@ -94,6 +94,134 @@ fn barrel(height: f64, crest: f64, n: usize) -> Profile {
     }
 }
 
+/// A crown relief `d (1 − z/l)` on `[0, l]` and a bore taper, so that the gap has kinks
+/// inside cells (the skirt's at `l`, the bore's where its table turns).
+fn relieved(depth: f64, length: f64, crown: f64) -> Profile {
+    Profile {
+        table: vec![(0.0, depth), (length, 0.0), (L, 0.0)].into(),
+        ovality: 0.3e-6,
+        bore: reynolds::Bore::new(vec![(0.0, 0.0), (9e-3, 0.0), (40e-3, 1.5e-6)]),
+        crown,
+    }
+}
+
+/// The remap onto a band whose lower end moved, on profiled gaps (a relief with its kink
+/// inside a cell, a bore taper, a barrel): (1) the oil it leaves on the new band's interior
+/// cells is the old interior oil plus the volumes it reports moved across the ends, to
+/// round-off (a conservation law: before, the gap at the pieces' midpoints times the node
+/// fraction made oil wherever the gap is not linear over a cell); (2) a uniform oil fraction
+/// `θ₀` (the old cells holding `θ₀ ∫ h`, both supplies `θ₀`) is carried exactly: each new
+/// cell holds `θ₀ ∫ h` over itself, the integral taken here between the kinks the test
+/// puts into the geometry.
+#[test]
+fn the_remap_conserves_oil_on_a_profiled_gap() {
+    use reynolds::assemble::Stencil;
+    use reynolds::cavitation::jfo::{self, Content};
+    use reynolds::{EndFill, EndSupply};
+    let grid = Grid::new(24, 8).unwrap();
+    let nz = grid.n_z;
+    // Each profile with the gap's kinks as this test knows them (the relief's end, the
+    // bore's turn seen from the crown, the barrel's stations).
+    let barrel_kinks: Vec<f64> = (1..40).map(|k| L * k as f64 / 40.0).collect();
+    let profiles = [
+        (
+            "relief 1 µm × 3 mm",
+            relieved(1e-6, 3e-3, 2e-3),
+            vec![3e-3, 7e-3],
+        ),
+        (
+            "relief 2 µm × 0.5 mm",
+            relieved(2e-6, 0.5e-3, 5e-3),
+            vec![0.5e-3, 4e-3],
+        ),
+        ("barrel 1 µm", barrel(1e-6, 13.75e-3, 40), barrel_kinks),
+    ];
+    let theta0 = 0.8;
+    for (name, profile, kinks) in profiles {
+        for (old, new) in [(19e-3, 20.3e-3), (20.3e-3, 19.1e-3), (21.9e-3, 14e-3)] {
+            let at = |band: f64| FilmInput {
+                band_end: band,
+                profile: profile.clone(),
+                ..busy()
+            };
+            let target = at(new);
+            let st = Stencil::new(grid, &target);
+            let model = |f: f64| Jfo {
+                supply: EndSupply {
+                    crown: EndFill::Fraction(f),
+                    skirt: EndFill::Fraction(f),
+                },
+                ..Jfo::default()
+            };
+            // (1) A part-filled content with starved ends.
+            let n = grid.half_nodes();
+            let h = jfo::node_film(&st, &at(old));
+            let m: Vec<f64> = (0..n)
+                .map(|k| h[k] * (0.3 + 0.7 * (k as f64 * 0.37).sin().abs()))
+                .collect();
+            let mut content = Content {
+                m: m.clone(),
+                band_end: old,
+                pair: None,
+                previous: None,
+            };
+            let moved = jfo::remap(&st, &target, &mut content, &model(0.6));
+            let v_old = jfo::volume(grid, R, old, &m);
+            let v_new = jfo::volume(grid, R, new, &content.m);
+            let err = (v_new - v_old - moved.top - moved.bottom).abs() / v_old;
+            // Achieved ≤ 3e-16 (round-off of sums of ~10² terms); a margin of 100.
+            assert!(err < 1e-13, "{name}, {old} -> {new}: balance {err:e}");
+            assert!(
+                moved.bottom.abs() > 1e-3 * v_old,
+                "{name}: the end must move oil"
+            );
+            // (2) A uniform fraction, the cells' gap integrals by the trapezoid rule between
+            // the kinks (exact: the gap is linear between them).
+            let integral = |i: usize, a: f64, b: f64| -> f64 {
+                let mut z: Vec<f64> = kinks.iter().copied().filter(|&k| k > a && k < b).collect();
+                z.push(a);
+                z.push(b);
+                z.sort_by(f64::total_cmp);
+                let h = |z: f64| target.film_cos(st.cos[i], st.cos2[i], z);
+                z.windows(2)
+                    .map(|w| 0.5 * (h(w[0]) + h(w[1])) * (w[1] - w[0]))
+                    .sum()
+            };
+            let (dz_o, dz_n) = (old / (nz - 1) as f64, new / (nz - 1) as f64);
+            let mut m0 = vec![0.0; n];
+            for i in 0..grid.n_half() {
+                for j in 1..nz - 1 {
+                    let zc = j as f64 * dz_o;
+                    m0[grid.node(i, j)] =
+                        theta0 * integral(i, zc - 0.5 * dz_o, zc + 0.5 * dz_o) / dz_o;
+                }
+            }
+            let mut content = Content {
+                m: m0,
+                band_end: old,
+                pair: None,
+                previous: None,
+            };
+            jfo::remap(&st, &target, &mut content, &model(theta0));
+            let mut worst: f64 = 0.0;
+            for i in 0..grid.n_half() {
+                for j in 1..nz - 1 {
+                    let zc = j as f64 * dz_n;
+                    let want = theta0 * integral(i, zc - 0.5 * dz_n, zc + 0.5 * dz_n) / dz_n;
+                    worst = worst.max(rel(content.m[grid.node(i, j)], want));
+                }
+            }
+            // The fine rule's error at a kink is ~ (slope jump) dz²: achieved 1e-11 or
+            // less; a margin of ~10.
+            assert!(
+                worst < 1e-10,
+                "{name}, {old} -> {new}: uniform fraction {worst:e}"
+            );
+            eprintln!("{name}, {old} -> {new}: balance {err:.1e}, uniform {worst:.1e}");
+        }
+    }
+}
+
 /// The exact steady 1-D JFO solution of a slider moving at `u` (> 0, toward `+z`) over the
 /// gap `h(z)`, gauge end pressures `p_in`, `p_out` (a single cavity): the flux per unit
 /// width `q` (m²/s), rupture and reformation stations and the pressure at `z`.
@@ -919,8 +1047,8 @@ mod tangent {
 
     /// `remap_tangent` against central differences of `remap` itself, for a band that
     /// grows and one that shrinks, a part-filled content and starved ends (the remap is
-    /// affine in the content for prescribed band ends, its pieces fixed; the positions
-    /// enter through `θ = m/h` and the gap it multiplies).
+    /// affine in the content for prescribed band ends, its stretches fixed; the positions
+    /// enter through the gap integrals that share each old cell's oil).
     #[test]
     fn the_remap_derivative_matches_central_differences() {
         use reynolds::assemble::Stencil;

@@ -102,10 +102,78 @@ pub struct Remap {
     pub bottom: f64,
 }
 
-/// Remaps `content` conservatively onto the band of `input` (overlap of the old cells' oil
-/// fractions times the exact gap, per column); new band beyond the old is filled with the
-/// lower boundary's content, oil beyond the new band leaves. Returns the volumes moved
-/// across each end.
+/// Where a stretch of the band lay before a remap and where it lies after.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Old {
+    /// The crown's boundary half-cell (its content: the crown supply).
+    Top,
+    /// Interior cell `j` of the old band.
+    Cell(usize),
+    /// The lower boundary half-cell, or the band the lower end uncovers (the skirt supply).
+    Bottom,
+}
+
+/// The new band's part a stretch falls into.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum New {
+    Top,
+    Cell(usize),
+    Bottom,
+    /// Beyond the new band's end (the oil leaves with the moving end).
+    Outside,
+}
+
+/// The stretches `[lo, hi)` of the old band ∪ new band on which the old cell, the new cell
+/// and the gap's linear piece are all one: cut at the old and new cells' edges and at the
+/// breakpoints of the skirt's and the bore's profiles (the same for every ring column, as
+/// the gap is `C − e(z) cos θ + δ(z) + δ_b(s + z) + δ₂ cos 2θ`). On each stretch the gap is
+/// linear in `z`, so its midpoint value times the length is its exact integral.
+fn stretches(nz: usize, z_old: f64, input: &FilmInput) -> Vec<(f64, f64, Old, New)> {
+    let z_new = input.band_end;
+    let (dz_o, dz_n) = (z_old / (nz - 1) as f64, z_new / (nz - 1) as f64);
+    let z_max = z_old.max(z_new);
+    let mut cuts: Vec<f64> = Vec::with_capacity(2 * nz + 8);
+    cuts.extend([0.0, z_old, z_new]);
+    cuts.extend((0..nz - 1).map(|j| (j as f64 + 0.5) * dz_o));
+    cuts.extend((0..nz - 1).map(|j| (j as f64 + 0.5) * dz_n));
+    cuts.extend(input.profile.breakpoints(z_max));
+    cuts.sort_by(f64::total_cmp);
+    cuts.dedup();
+    let old_of = |z: f64| -> Old {
+        if z < 0.5 * dz_o {
+            Old::Top
+        } else if z < z_old - 0.5 * dz_o {
+            Old::Cell(((z / dz_o) + 0.5).floor() as usize)
+        } else {
+            Old::Bottom
+        }
+    };
+    let new_of = |z: f64| -> New {
+        if z < 0.5 * dz_n {
+            New::Top
+        } else if z < z_new - 0.5 * dz_n {
+            New::Cell(((z / dz_n) + 0.5).floor() as usize)
+        } else if z < z_new {
+            New::Bottom
+        } else {
+            New::Outside
+        }
+    };
+    cuts.windows(2)
+        .filter(|w| w[1] > w[0] && w[0] < z_max)
+        .map(|w| {
+            let zm = 0.5 * (w[0] + w[1]);
+            (w[0], w[1], old_of(zm), new_of(zm))
+        })
+        .collect()
+}
+
+/// Remaps `content` conservatively onto the band of `input`: each old interior cell's oil
+/// (`m_j Δz`, what `volume` counts) is shared among the stretches it is cut into in
+/// proportion to the exact gap integral over each (a constant oil fraction per old cell,
+/// times the gap), so the remap makes and loses no oil whatever the profile; the new band
+/// beyond the old is filled with the lower boundary's supply, oil beyond the new band
+/// leaves. Returns the volumes moved across each end.
 pub fn remap(st: &Stencil, input: &FilmInput, content: &mut Content, jfo: &Jfo) -> Remap {
     let g = st.grid;
     let nz = g.n_z;
@@ -114,75 +182,47 @@ pub fn remap(st: &Stencil, input: &FilmInput, content: &mut Content, jfo: &Jfo) 
         return Remap::default();
     }
     let (dz_o, dz_n) = (z_old / (nz - 1) as f64, z_new / (nz - 1) as f64);
-    let ring = |i: usize| arc(g, input.radius, i);
-    // Pieces of the old band: (from, to, content height, label 0 top / 1 interior / 2 bottom).
+    let pieces = stretches(nz, z_old, input);
     let mut out = Remap::default();
     let mut m_new = vec![0.0; g.half_nodes()];
+    let mut cell_gap = vec![0.0; nz];
+    let mut gap = vec![0.0; pieces.len()];
     for i in 0..g.n_half() {
         let (cos, cos2) = (st.cos[i], st.cos2[i]);
         let h = |z: f64| input.film_cos(cos, cos2, z);
-        // The old content as a fraction θ, constant per cell, times the exact gap h(z):
-        // a full region maps onto full cells of the new band exactly (h is linear between
-        // the profile's stations), so the remap makes no spurious squeeze.
-        let mut old: Vec<(f64, f64, f64, u8)> = Vec::with_capacity(nz + 1);
-        let (crown, skirt) = (jfo.supply.crown.fraction(i), jfo.supply.skirt.fraction(i));
-        old.push((0.0, 0.5 * dz_o, crown, 0));
-        for j in 1..nz - 1 {
-            let zc = j as f64 * dz_o;
-            let theta = content.m[g.node(i, j)] / h(zc);
-            old.push((zc - 0.5 * dz_o, zc + 0.5 * dz_o, theta, 1));
-        }
-        old.push((z_old - 0.5 * dz_o, z_old, skirt, 2));
-        if z_new > z_old {
-            // The band the lower end uncovers holds the supply there.
-            old.push((z_old, z_new, skirt, 2));
-        }
-        // Pieces of the new band: label 0 top / 1 interior (cell j) / 2 bottom / 3 outside.
-        let new_piece = |z: f64| -> (u8, usize) {
-            if z < 0.5 * dz_n {
-                (0, 0)
-            } else if z < z_new - 0.5 * dz_n {
-                (1, ((z / dz_n) + 0.5).floor() as usize)
-            } else if z < z_new {
-                (2, nz - 1)
-            } else {
-                (3, nz)
+        cell_gap.fill(0.0);
+        for (q, &(lo, hi, old, _)) in pieces.iter().enumerate() {
+            gap[q] = h(0.5 * (lo + hi)) * (hi - lo);
+            if let Old::Cell(j) = old {
+                cell_gap[j] += gap[q];
             }
-        };
-        let mut edges: Vec<f64> = vec![0.5 * dz_n, z_new - 0.5 * dz_n, z_new];
-        edges.extend((1..nz - 1).map(|j| (j as f64 + 0.5) * dz_n));
+        }
+        let (crown, skirt) = (jfo.supply.crown.fraction(i), jfo.supply.skirt.fraction(i));
         let (mut to_int_top, mut from_int_top, mut to_int_bot, mut from_int_bot) =
             (0.0, 0.0, 0.0, 0.0);
-        for &(a, b, theta, label) in &old {
-            // Split [a, b) at the new cell edges.
-            let mut cuts: Vec<f64> = edges.iter().copied().filter(|&e| e > a && e < b).collect();
-            cuts.push(a);
-            cuts.push(b);
-            cuts.sort_by(f64::total_cmp);
-            for w in cuts.windows(2) {
-                let (lo, hi) = (w[0], w[1]);
-                if hi <= lo {
-                    continue;
-                }
-                let vol = theta * h(0.5 * (lo + hi)) * (hi - lo);
-                let (nl, j) = new_piece(0.5 * (lo + hi));
-                match (label, nl) {
-                    (_, 1) => {
-                        m_new[g.node(i, j)] += vol;
-                        match label {
-                            0 => to_int_top += vol,
-                            2 => to_int_bot += vol,
-                            _ => {}
-                        }
+        for (q, &(_, _, old, new)) in pieces.iter().enumerate() {
+            let vol = match old {
+                Old::Top => crown * gap[q],
+                Old::Cell(j) => content.m[g.node(i, j)] * dz_o * gap[q] / cell_gap[j],
+                Old::Bottom => skirt * gap[q],
+            };
+            match (old, new) {
+                (_, New::Cell(k)) => {
+                    m_new[g.node(i, k)] += vol;
+                    match old {
+                        Old::Top => to_int_top += vol,
+                        Old::Bottom => to_int_bot += vol,
+                        Old::Cell(_) => {}
                     }
-                    (1, 0) => from_int_top += vol,
-                    (1, _) => from_int_bot += vol,
-                    _ => {}
                 }
+                (Old::Cell(_), New::Top) => from_int_top += vol,
+                (Old::Cell(_), _) => from_int_bot += vol,
+                _ => {}
             }
         }
-        out.top += ring(i) * (to_int_top - from_int_top);
-        out.bottom += ring(i) * (to_int_bot - from_int_bot);
+        let ring = arc(g, input.radius, i);
+        out.top += ring * (to_int_top - from_int_top);
+        out.bottom += ring * (to_int_bot - from_int_bot);
         m_new[g.node(i, 0)] = crown * h(0.0);
         m_new[g.node(i, nz - 1)] = skirt * h(z_new);
         for j in 1..nz - 1 {
@@ -212,9 +252,10 @@ pub fn volume(g: Grid, radius: f64, band_end: f64, m: &[f64]) -> f64 {
 /// The derivative of `remap` (the content it leaves on the band of `input`) along four
 /// perturbations at once: `dm[k][c]` of the content `m` (on the band `band_old`, at the
 /// positions of `input`) and `de[c]` of the positions (m), exact: the remap is linear in
-/// `m` and, with the band ends prescribed, its pieces are fixed; the positions enter
-/// through `θ = m/h(z_j)` and the gap `h` it is multiplied by. Returns the perturbations
-/// of the remapped content (boundary rows: the supply's fraction of `∂h`).
+/// `m` and, with the band ends prescribed, its stretches are fixed; the positions enter
+/// through the gap integrals that share each old cell's oil (`m_j Δz · G_q / G_j`) and
+/// that the supply's fractions multiply. Returns the perturbations of the remapped content
+/// (boundary rows: the supply's fraction of `∂h`).
 pub fn remap_tangent(
     st: &Stencil,
     input: &FilmInput,
@@ -233,65 +274,46 @@ pub fn remap_tangent(
     }
     let mut out = vec![[0.0; 4]; g.half_nodes()];
     let (dz_o, dz_n) = (band_old / (nz - 1) as f64, z_new / (nz - 1) as f64);
-    // The new band's cell edges, sorted; a piece of the old band is cut at those inside it.
-    let mut edges: Vec<f64> = vec![0.5 * dz_n, z_new - 0.5 * dz_n, z_new];
-    edges.extend((1..nz - 1).map(|j| (j as f64 + 0.5) * dz_n));
-    edges.sort_by(f64::total_cmp);
-    // Old pieces (from, to, old interior node or none), as in `remap`.
-    let mut pieces: Vec<(f64, f64, Option<usize>)> = Vec::with_capacity(nz + 1);
-    pieces.push((0.0, 0.5 * dz_o, None));
-    for j in 1..nz - 1 {
-        let zc = j as f64 * dz_o;
-        pieces.push((zc - 0.5 * dz_o, zc + 0.5 * dz_o, Some(j)));
-    }
-    pieces.push((band_old - 0.5 * dz_o, band_old, None));
-    if z_new > band_old {
-        pieces.push((band_old, z_new, None));
-    }
-    // The overlaps (from, to, new interior node, old piece), the same for every column.
-    let mut overlaps: Vec<(f64, f64, usize, usize)> = Vec::with_capacity(2 * nz + 4);
-    for (q, &(a, b, _)) in pieces.iter().enumerate() {
-        let mut lo = a;
-        for &e in edges
-            .iter()
-            .filter(|&&e| e > a && e < b)
-            .chain(std::iter::once(&b))
-        {
-            let zm = 0.5 * (lo + e);
-            // Interior cells of the new band only (the others carry no unknown).
-            if e > lo && zm >= 0.5 * dz_n && zm < z_new - 0.5 * dz_n {
-                overlaps.push((lo, e, ((zm / dz_n) + 0.5).floor() as usize, q));
-            }
-            lo = e;
-        }
-    }
-    let mut theta = vec![(0.0, [0.0; 4]); pieces.len()];
+    let pieces = stretches(nz, band_old, input);
+    let mut cell_gap = vec![(0.0, [0.0; 4]); nz];
+    let mut gap = vec![(0.0, [0.0; 4]); pieces.len()];
     for i in 0..g.n_half() {
         let (cos, cos2) = (st.cos[i], st.cos2[i]);
         let h = |z: f64| input.film_cos(cos, cos2, z);
         let dh = |z: f64, c: usize| -(de[c][0] * (1.0 - z / l) + de[c][1] * z / l) * cos;
-        let (crown, skirt) = (jfo.supply.crown.fraction(i), jfo.supply.skirt.fraction(i));
-        for (q, &(_, _, node)) in pieces.iter().enumerate() {
-            theta[q] = match node {
-                Some(j) => {
-                    let (k, zc) = (g.node(i, j), j as f64 * dz_o);
-                    let hc = h(zc);
-                    let mut d = [0.0; 4];
-                    for (c, x) in d.iter_mut().enumerate() {
-                        *x = dm[k][c] / hc - m[k] * dh(zc, c) / (hc * hc);
-                    }
-                    (m[k] / hc, d)
-                }
-                None => (if q == 0 { crown } else { skirt }, [0.0; 4]),
-            };
-        }
-        for &(lo, hi, j, q) in &overlaps {
+        cell_gap.fill((0.0, [0.0; 4]));
+        for (q, &(lo, hi, old, _)) in pieces.iter().enumerate() {
             let zm = 0.5 * (lo + hi);
-            let (t, dt) = theta[q];
-            let hm = h(zm);
-            let k = g.node(i, j);
+            let mut d = [0.0; 4];
+            for (c, x) in d.iter_mut().enumerate() {
+                *x = dh(zm, c) * (hi - lo);
+            }
+            gap[q] = (h(zm) * (hi - lo), d);
+            if let Old::Cell(j) = old {
+                cell_gap[j].0 += gap[q].0;
+                for c in 0..4 {
+                    cell_gap[j].1[c] += d[c];
+                }
+            }
+        }
+        let (crown, skirt) = (jfo.supply.crown.fraction(i), jfo.supply.skirt.fraction(i));
+        for (q, &(_, _, old, new)) in pieces.iter().enumerate() {
+            // Interior cells of the new band only (the others carry no unknown).
+            let New::Cell(kn) = new else { continue };
+            let k = g.node(i, kn);
+            let (gq, dgq) = gap[q];
             for c in 0..4 {
-                out[k][c] += (dt[c] * hm + t * dh(zm, c)) * (hi - lo) / dz_n;
+                let d = match old {
+                    Old::Top => crown * dgq[c],
+                    Old::Bottom => skirt * dgq[c],
+                    Old::Cell(j) => {
+                        let ko = g.node(i, j);
+                        let (gj, dgj) = cell_gap[j];
+                        dz_o * (dm[ko][c] * gq / gj
+                            + m[ko] * (dgq[c] * gj - gq * dgj[c]) / (gj * gj))
+                    }
+                };
+                out[k][c] += d / dz_n;
             }
         }
         for c in 0..4 {
