@@ -1,7 +1,8 @@
 """The exact tangent of the mass-conserving (``jfo``) step against central differences of
 the kernel: one step and one whole cycle of the ``jfo`` baseline, straight and with a 1 µm
 barrel, at 24×8 and 48×16, the start content's oil fractions held (what the cycle map and
-its finite-difference probes hold). A consistency check of our own linearisation (the
+its finite-difference probes hold). The ``jfo`` step tracks the position columns only (what
+the settling reads): those are checked, and the velocity columns are NaN. A consistency check of our own linearisation (the
 implicit function theorem at the converged semismooth Newton point, the content remap),
 not of the physics."""
 
@@ -92,13 +93,15 @@ def test_jfo_tangent_matches_central_differences(
     base = _run(cmap, s0, content, first, steps)
     t = np.array(cmap.stepper.tangent)
     assert t.shape == (4, 4)
+    # Not tracked for jfo: NaN, never a stale identity.
+    assert np.all(np.isnan(t[:, 2:]))
     # The film cavitates over the span: the tangent's cavitated branch is exercised.
     assert float(np.max(base["cavitated_fraction"])) > 0.05
     cmap.stepper.track_tangent(False)
     c, dt = cmap.case.piston.clearance, cmap.dt
     unit = np.array([1.0, 1.0, dt, dt])  # velocities in the positions' unit over a step
     worst = 0.0
-    for col in range(4):
+    for col in range(2):
         h = H[span] * c if col < 2 else H[span] * c / dt
         up, down = np.array(s0, dtype=float), np.array(s0, dtype=float)
         up[col] += h

@@ -353,7 +353,8 @@ class Stepper:
         """Track the tangent of the steps, ``∂state/∂state₀`` over ``(e_top, e_bottom,
         v_top, v_bottom)`` (4×4), reset to the identity by ``set_state``: the cycle map's
         Jacobian from one cycle (two more solves per step with its factorisation; for
-        ``jfo`` the linearised coupled step, the start content's oil fractions held)."""
+        ``jfo`` the linearised coupled step, the start content's oil fractions held, and only
+        the position columns: after a ``jfo`` step the velocity columns are NaN)."""
     @property
     def tangent(self) -> npt.NDArray[np.float64] | None:
         """The tracked tangent since the last ``set_state`` (4×4), or ``None`` when not

@@ -268,7 +268,8 @@ impl PyStepper {
 
     /// The tangent since the last `set_state` as a 4×4 array, or `None` (not tracking, or
     /// a step whose linearisation was singular). For `jfo` the start content's oil
-    /// fractions are held.
+    /// fractions are held and only the position columns are tracked (the velocity
+    /// columns are NaN).
     #[getter]
     fn tangent<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
         let Some(t) = self.inner.tangent() else {

@@ -28,7 +28,7 @@ mod problem;
 mod transport;
 
 pub use content::{node_film, remap, remap_tangent, volume, Content, Remap};
-pub use newton::{Coupling, Linear, Ncp, PositionDerivative, Seen, Solved};
+pub use newton::{Coupling, Linear, Ncp, PositionDerivative, Seen, Solved, VelocityColumns};
 pub use problem::{Pair, Problem};
 pub use transport::Transport;
 

@@ -44,9 +44,20 @@ pub struct Solved {
     /// holds factorised and the returned state solves exactly (`None` when the solve took
     /// no step): `Problem::linearise` reuses that factorisation.
     pub split: Option<Vec<bool>>,
-    /// With `split` and a coupling: that system's solves of the velocity columns
-    /// `S⁻¹ ∂G/∂v` (unknown numbering), reused by `Problem::linearise`.
-    pub velocity_columns: Option<[Vec<f64>; 2]>,
+    /// With `split` and a coupling: that system's solves of the velocity columns and its
+    /// Schur complement, reused by `Problem::linearise`.
+    pub velocity_columns: Option<VelocityColumns>,
+}
+
+/// What a coupled active-set step leaves for the linearisation at its split: the solves
+/// of the velocity columns `S⁻¹ ∂G/∂v` (unknown numbering), the loads' dependence on the
+/// kept unknowns `E_y` and the Schur complement `E_v − E_y S⁻¹ G_v` of the equations of
+/// motion.
+#[derive(Debug, Clone)]
+pub struct VelocityColumns {
+    pub columns: [Vec<f64>; 2],
+    pub(super) e_y: Vec<[f64; 2]>,
+    pub(super) schur: [[f64; 2]; 2],
 }
 
 impl Problem<'_> {
@@ -131,7 +142,7 @@ impl Problem<'_> {
         let mut iterations = max_iter;
         // The split of the last active-set step taken (what `lu` holds factorised).
         let mut split: Option<Vec<bool>> = None;
-        let mut columns: Option<[Vec<f64>; 2]> = None;
+        let mut columns: Option<VelocityColumns> = None;
         for it in 1..=max_iter {
             if interrupted() {
                 return Err(Error::Interrupted);
@@ -171,7 +182,7 @@ impl Problem<'_> {
             if ncp == Ncp::FischerBurmeister && merit.converged {
                 // Back to an exact split: one active-set step from the Fischer–Burmeister
                 // solution (the balance then holds to round-off).
-                let step = self.newton_step(lu, w, pair, *v, coupling, Ncp::Min)?;
+                let step = self.newton_step(lu, w, pair, *v, coupling, Ncp::Min, Some(merit.at))?;
                 step.apply(pair, v, 1.0);
                 return Ok(Solved {
                     iterations: it,
@@ -181,7 +192,7 @@ impl Problem<'_> {
                     velocity_columns: step.velocity,
                 });
             }
-            let step = self.newton_step(lu, w, pair, *v, coupling, ncp)?;
+            let step = self.newton_step(lu, w, pair, *v, coupling, ncp, Some(merit.at))?;
             match ncp {
                 Ncp::Min => {
                     step.apply(pair, v, 1.0);
@@ -229,7 +240,7 @@ impl Problem<'_> {
                         lambda *= 0.5;
                     }
                     if stalled {
-                        let polish = self.newton_step(lu, w, pair, *v, coupling, Ncp::Min)?;
+                        let polish = self.newton_step(lu, w, pair, *v, coupling, Ncp::Min, None)?;
                         polish.apply(pair, v, 1.0);
                         split = Some(polish.split);
                         columns = polish.velocity;
@@ -278,6 +289,7 @@ impl Problem<'_> {
     ) -> Merit {
         let g = self.grid();
         let res = self.residual(pair, v);
+        let mut loads = None;
         let (mut value, mut balance, mut complementarity) = (0.0, 0.0_f64, 0.0_f64);
         for i in 0..g.n_half() {
             for j in 1..g.n_z - 1 {
@@ -291,6 +303,7 @@ impl Problem<'_> {
         }
         if let Some(c) = coupling {
             let ld = self.loads(w, pair);
+            loads = Some(ld);
             let e = c.residual(v, ld);
             let s = c.scale();
             // The film's own loads and a floor at the round-off of the load integrals: the
@@ -318,6 +331,10 @@ impl Problem<'_> {
             }
         }
         Merit {
+            at: Evaluated {
+                residual: res,
+                loads,
+            },
             value,
             balance,
             complementarity,
@@ -328,6 +345,8 @@ impl Problem<'_> {
     /// The Newton step of `ncp` at a state: per node the unknown with the larger derivative
     /// of the complementarity function is eliminated, the other kept; the balance of the
     /// kept unknowns is a band system (5-point pattern), the velocities a 2×2 Schur step.
+    /// `at`: the residual and loads at this state when the caller has them (`merit`).
+    #[allow(clippy::too_many_arguments)]
     fn newton_step(
         &self,
         lu: &mut BandLu,
@@ -336,11 +355,15 @@ impl Problem<'_> {
         v: [f64; 2],
         coupling: Option<&dyn Coupling>,
         ncp: Ncp,
+        at: Option<Evaluated>,
     ) -> Result<Step> {
         let g = self.grid();
         let n = g.n_unknowns();
-        let res = self.residual(pair, v);
-        let mut rhs: Vec<f64> = res.iter().map(|x| -x).collect();
+        let (mut rhs, loads) = match at {
+            Some(Evaluated { residual, loads }) => (residual, loads),
+            None => (self.residual(pair, v), None),
+        };
+        rhs.iter_mut().for_each(|x| *x = -*x);
         // Per node: eliminate (0: P̂, 1: r̂), the ratio D_keep/D_elim, and −φ/D_elim.
         let mut plan = vec![(0u8, 0.0, 0.0); g.half_nodes()];
         let mut split = vec![false; g.half_nodes()];
@@ -390,7 +413,7 @@ impl Problem<'_> {
                 let [gt, gb] = self.d_velocity();
                 let mut cols = vec![rhs, gt, gb];
                 lu.solve_many(&mut cols)?;
-                let e = c.residual(v, self.loads(w, pair));
+                let e = c.residual(v, loads.unwrap_or_else(|| self.loads(w, pair)));
                 let dvel = c.d_velocity();
                 // (E_v − E_y S⁻¹ G_v) Δv = −E − Σ E_elim shift − E_y S⁻¹ (right-hand side).
                 let mut a = dvel;
@@ -417,7 +440,12 @@ impl Problem<'_> {
                 for u in 0..n {
                     dy[u] -= t[u] * dv[0] + bo[u] * dv[1];
                 }
-                (dy, dv, Some([t, bo]))
+                let reuse = VelocityColumns {
+                    columns: [t, bo],
+                    e_y,
+                    schur: a,
+                };
+                (dy, dv, Some(reuse))
             }
         };
         // Back to (ΔP, Δr), unscaled.
@@ -581,7 +609,7 @@ impl Problem<'_> {
     /// own convention (cavitated) — and the equations of motion. With `split` the band LU
     /// holds that split factorised (`Solved::split`) and is reused; otherwise it is
     /// factorised once at the split of `pair`; `velocity_columns` (`Solved::velocity_columns`)
-    /// spare the two solves of the velocity columns.
+    /// spare the two solves of the velocity columns and the Schur complement.
     #[allow(clippy::too_many_arguments)]
     pub fn linearise(
         &self,
@@ -590,7 +618,7 @@ impl Problem<'_> {
         pair: &Pair,
         coupling: &dyn Coupling,
         split: Option<&[bool]>,
-        velocity_columns: Option<&[Vec<f64>; 2]>,
+        velocity_columns: Option<&VelocityColumns>,
         rhs: Vec<(Vec<f64>, [f64; 2])>,
     ) -> Result<Vec<Linear>> {
         let g = self.grid();
@@ -605,51 +633,66 @@ impl Problem<'_> {
                 (own.as_slice(), false)
             }
         };
-        if !factored {
-            lu.clear();
-        }
-        let l = coupling.d_loads();
-        let mut e_y = vec![[0.0; 2]; n];
-        for i in 0..g.n_half() {
-            for j in 1..g.n_z - 1 {
-                let k = g.node(i, j);
-                let u = g.unknown(i, j);
-                let keep = if split[k] { 1 } else { 0 };
-                if !factored {
-                    self.col(keep, i, j, &mut |row, x| lu.add(row, u, x));
-                }
-                let (dlp, dlr) = self.d_loads(w, i, j);
-                let dk = if keep == 1 { dlr } else { dlp };
-                for q in 0..2 {
-                    e_y[u][q] = (0..4).map(|t| l[q][t] * dk[t]).sum();
-                }
-            }
-        }
-        if !factored {
-            lu.factorize()?;
-        }
         let ncol = rhs.len();
         let mut cols: Vec<Vec<f64>> = rhs.iter().map(|(b, _)| b.clone()).collect();
-        match velocity_columns.filter(|c| factored && c[0].len() == n && c[1].len() == n) {
-            Some([t, b]) => {
+        let reuse = velocity_columns.filter(|c| factored && c.columns.iter().all(|x| x.len() == n));
+        let own_reuse: VelocityColumns;
+        let reuse = match reuse {
+            // The Newton's last step left this split's velocity columns, E_y and Schur
+            // complement (the same arithmetic as below, so the same bits).
+            Some(r) => {
                 lu.solve_many(&mut cols)?;
-                cols.push(t.clone());
-                cols.push(b.clone());
+                r
             }
             None => {
+                if !factored {
+                    lu.clear();
+                }
+                let l = coupling.d_loads();
+                let mut e_y = vec![[0.0; 2]; n];
+                for i in 0..g.n_half() {
+                    for j in 1..g.n_z - 1 {
+                        let k = g.node(i, j);
+                        let u = g.unknown(i, j);
+                        let keep = if split[k] { 1 } else { 0 };
+                        if !factored {
+                            self.col(keep, i, j, &mut |row, x| lu.add(row, u, x));
+                        }
+                        let (dlp, dlr) = self.d_loads(w, i, j);
+                        let dk = if keep == 1 { dlr } else { dlp };
+                        for q in 0..2 {
+                            e_y[u][q] = (0..4).map(|t| l[q][t] * dk[t]).sum();
+                        }
+                    }
+                }
+                if !factored {
+                    lu.factorize()?;
+                }
                 let [gt, gb] = self.d_velocity();
                 cols.push(gt);
                 cols.push(gb);
                 lu.solve_many(&mut cols)?;
+                let (gb, gt) = match (cols.pop(), cols.pop()) {
+                    (Some(b), Some(t)) => (b, t),
+                    _ => return Err(Error::Internal("missing solve".into())),
+                };
+                let mut a = coupling.d_velocity();
+                for u in 0..n {
+                    for q in 0..2 {
+                        a[q][0] -= e_y[u][q] * gt[u];
+                        a[q][1] -= e_y[u][q] * gb[u];
+                    }
+                }
+                own_reuse = VelocityColumns {
+                    columns: [gt, gb],
+                    e_y,
+                    schur: a,
+                };
+                &own_reuse
             }
-        }
-        let mut a = coupling.d_velocity();
-        for u in 0..n {
-            for q in 0..2 {
-                a[q][0] -= e_y[u][q] * cols[ncol][u];
-                a[q][1] -= e_y[u][q] * cols[ncol + 1][u];
-            }
-        }
+        };
+        let [vt, vb] = &reuse.columns;
+        let (e_y, a) = (&reuse.e_y, reuse.schur);
         let schur = nalgebra::Matrix2::new(a[0][0], a[0][1], a[1][0], a[1][1]);
         let Some(inv) = schur.try_inverse() else {
             return Err(Error::LinearAlgebra(
@@ -670,7 +713,7 @@ impl Problem<'_> {
             for i in 0..g.n_half() {
                 for j in 1..g.n_z - 1 {
                     let (k, u) = (g.node(i, j), g.unknown(i, j));
-                    let y = cols[c][u] - cols[ncol][u] * dv[0] - cols[ncol + 1][u] * dv[1];
+                    let y = cols[c][u] - vt[u] * dv[0] - vb[u] * dv[1];
                     if split[k] {
                         dr[k] = y * self.r_ref;
                     } else {
@@ -685,12 +728,21 @@ impl Problem<'_> {
 }
 
 struct Merit {
+    /// The balance residual and the loads it was judged at (reused by the Newton step
+    /// taken from the same point).
+    at: Evaluated,
     value: f64,
     /// Largest scaled residual of the balance and the equations of motion.
     balance: f64,
     /// Largest |φ|.
     complementarity: f64,
     converged: bool,
+}
+
+/// The balance residual (unknown numbering) and the film's loads at one state.
+struct Evaluated {
+    residual: Vec<f64>,
+    loads: Option<[f64; 4]>,
 }
 
 /// A Newton correction.
@@ -700,8 +752,8 @@ struct Step {
     dv: [f64; 2],
     /// The split the step solved for (`true`: `P̂` eliminated).
     split: Vec<bool>,
-    /// `S⁻¹ ∂G/∂v` of that split (with a coupling).
-    velocity: Option<[Vec<f64>; 2]>,
+    /// `S⁻¹ ∂G/∂v`, `E_y` and the Schur complement of that split (with a coupling).
+    velocity: Option<VelocityColumns>,
 }
 
 impl Step {

@@ -45,6 +45,9 @@ pub struct Problem<'a> {
     pub transport: Transport,
     /// `Limited`: the face derivatives at the last residual's point (`linearize`).
     pub(super) lin: std::cell::RefCell<Vec<[f64; 3]>>,
+    /// `shear(i, face)` per axial face (`i·(n_z−1) + face`), made once: the loads are
+    /// evaluated at every Newton iteration.
+    shear_faces: Vec<(f64, f64)>,
 }
 
 impl<'a> Problem<'a> {
@@ -94,7 +97,19 @@ impl<'a> Problem<'a> {
             r_ref: c,
             transport: Transport::Upwind,
             lin: Default::default(),
+            shear_faces: Vec::new(),
         }
+        .with_shear_faces()
+    }
+
+    fn with_shear_faces(mut self) -> Self {
+        let g = self.grid();
+        let faces = (0..g.n_half())
+            .flat_map(|i| (0..g.n_z - 1).map(move |face| (i, face)))
+            .map(|(i, face)| self.shear_of(i, face))
+            .collect();
+        self.shear_faces = faces;
+        self
     }
 
     /// The problem with the Couette transport `transport`.
@@ -249,7 +264,7 @@ impl<'a> Problem<'a> {
     }
 
     /// Calls `add(row, value)` for the entries of `∂G/∂P̂` at node `(i, j)` (scaled).
-    pub(super) fn col_p(&self, i: usize, j: usize, add: &mut dyn FnMut(usize, f64)) {
+    pub(super) fn col_p(&self, i: usize, j: usize, add: &mut impl FnMut(usize, f64)) {
         let g = self.grid();
         let (m, nz) = (g.n_half(), g.n_z);
         let st = self.st;
@@ -271,7 +286,7 @@ impl<'a> Problem<'a> {
 
     /// Calls `add(row, value)` for the entries of `∂G/∂r̂` at node `(i, j)` (scaled): the
     /// storage `−c_t` and the Couette flux of the faces `(i, j)` is upwind of.
-    pub(super) fn col_r(&self, i: usize, j: usize, add: &mut dyn FnMut(usize, f64)) {
+    pub(super) fn col_r(&self, i: usize, j: usize, add: &mut impl FnMut(usize, f64)) {
         let g = self.grid();
         let nz = g.n_z;
         let k = g.node(i, j);
@@ -301,7 +316,7 @@ impl<'a> Problem<'a> {
     /// depend on the node's content. Rows two nodes away are outside the band LU's band when
     /// it numbers the unknowns z-major (`n_z − 2 > n_theta/2 + 1`); they are left out there
     /// (the Newton step is then inexact there and converges linearly).
-    fn col_r_limited(&self, i: usize, j: usize, add: &mut dyn FnMut(usize, f64)) {
+    fn col_r_limited(&self, i: usize, j: usize, add: &mut impl FnMut(usize, f64)) {
         let g = self.grid();
         let nz = g.n_z;
         let reach2 = crate::solve::BandLu::half_width(g) == nz - 2;
@@ -315,8 +330,9 @@ impl<'a> Problem<'a> {
         }
     }
 
-    /// The column of `P̂` (`which = 0`) or `r̂` (`which = 1`) at node `(i, j)`.
-    pub(super) fn col(&self, which: u8, i: usize, j: usize, add: &mut dyn FnMut(usize, f64)) {
+    /// The column of `P̂` (`which = 0`) or `r̂` (`which = 1`) at node `(i, j)` (generic in
+    /// `add`, so that the assembly loops inline it).
+    pub(super) fn col(&self, which: u8, i: usize, j: usize, add: &mut impl FnMut(usize, f64)) {
         if which == 0 {
             self.col_p(i, j, add);
         } else {
@@ -362,6 +378,10 @@ impl<'a> Problem<'a> {
     /// Couette shear force and moment of face `j + ½` of column `i` per unit oil fraction.
     #[inline]
     pub(super) fn shear(&self, i: usize, face: usize) -> (f64, f64) {
+        self.shear_faces[i * (self.grid().n_z - 1) + face]
+    }
+
+    fn shear_of(&self, i: usize, face: usize) -> (f64, f64) {
         let g = self.grid();
         let r = self.input.radius;
         let ring = arc(g, r, i);

@@ -3,6 +3,10 @@
 
 use super::*;
 
+/// The columns of the tangent a `jfo` step carries: the two position columns
+/// `∂/∂(e_t, e_b)`, the cycle map's Jacobian with the rates held (all the settling reads).
+pub(super) const JFO_COLUMNS: usize = 2;
+
 /// What the tangent of a `jfo` step needs from the step.
 pub(super) struct JfoStep<'a> {
     pub(super) prob: &'a Problem<'a>,
@@ -13,8 +17,9 @@ pub(super) struct JfoStep<'a> {
     pub(super) coupling: &'a MotionCoupling<'a>,
     /// The split the band LU holds factorised (`Solved::split`).
     pub(super) split: Option<&'a [bool]>,
-    /// Its solves of the velocity columns (`Solved::velocity_columns`).
-    pub(super) velocity: Option<&'a [Vec<f64>; 2]>,
+    /// Its solves of the velocity columns and its Schur complement
+    /// (`Solved::velocity_columns`).
+    pub(super) velocity: Option<&'a jfo::VelocityColumns>,
     /// The content before the step's remap, and its band (m).
     pub(super) m0: &'a [f64],
     pub(super) band0: f64,
@@ -116,10 +121,12 @@ impl Stepper {
     /// The tangent of a `jfo` step (docs/theory.md, "Settling the orbit"): the implicit
     /// function theorem at the converged semismooth Newton point, `J (dy, dv) =
     /// −∂F/∂(e, v⁰, m) d(e, v⁰, m)` with `J` the active-set Jacobian of the converged split
-    /// (its factorisation reused when the Newton left it), the content perturbation carried
-    /// through the remap of the band and the content after the step. The content's tangent
-    /// starts from the start content's fractions held (`m = θ h`: what `set_state` and
-    /// `set_content` hold fixed).
+    /// (its factorisation, velocity columns and Schur complement reused when the Newton left
+    /// them), the content perturbation carried through the remap of the band and the content
+    /// after the step. The content's tangent starts from the start content's fractions held
+    /// (`m = θ h`: what `set_state` and `set_content` hold fixed). Only the position columns
+    /// `∂/∂(e_t, e_b)` are carried (`JFO_COLUMNS`): the settling reads no other, and each
+    /// column costs a band substitution and a content field per step.
     pub(super) fn advance_tangent_jfo(&mut self, lu: &mut BandLu, s: &JfoStep<'_>) -> Result<()> {
         let Some(t) = self.tangent else {
             return Ok(());
@@ -157,10 +164,17 @@ impl Stepper {
         });
         let dl = s.coupling.d_loads();
         let mdt = s.coupling.d_velocity();
-        let des: [[f64; 2]; 4] = std::array::from_fn(|c| [t[0][c], t[1][c]]);
+        // The untracked columns enter the remap as zeros (it maps four at once).
+        let des: [[f64; 2]; 4] = std::array::from_fn(|c| {
+            if c < JFO_COLUMNS {
+                [t[0][c], t[1][c]]
+            } else {
+                [0.0, 0.0]
+            }
+        });
         let dmr = jfo::remap_tangent(s.st, film, s.m0, s.band0, &dm0, &des, &self.model.jfo);
-        let mut rhs = Vec::with_capacity(4);
-        for (c, &de) in des.iter().enumerate() {
+        let mut rhs = Vec::with_capacity(JFO_COLUMNS);
+        for (c, &de) in des.iter().enumerate().take(JFO_COLUMNS) {
             let dv0 = [t[2][c], t[3][c]];
             let dm: Vec<f64> = dmr.iter().map(|x| x[c]).collect();
             let bg = s.prob.perturbation(&pd, de, &dm);
@@ -180,7 +194,8 @@ impl Stepper {
         let lin = s
             .prob
             .linearise(lu, s.w, s.pair, s.coupling, s.split, s.velocity, rhs)?;
-        let mut new = [[0.0; 4]; 4];
+        // The velocity columns are not tracked: NaN, never a stale number.
+        let mut new = [[f64::NAN; 4]; 4];
         let mut dm_new = vec![[0.0; 4]; n];
         for (c, x) in lin.iter().enumerate() {
             let de = [t[0][c] + s.dt * x.dv[0], t[1][c] + s.dt * x.dv[1]];
@@ -216,14 +231,16 @@ impl Stepper {
     /// Tracks the tangent of the steps from the current state on (`∂state/∂state_0`, a 4×4
     /// matrix over `(e_t, e_b, v_t, v_b)`), reset to the identity by `set_state`. For `jfo`
     /// the start content's oil fractions are held (the content's own perturbation is
-    /// carried from step to step).
+    /// carried from step to step), and only the position columns `∂/∂(e_t, e_b)` are
+    /// tracked: after a `jfo` step the velocity columns are NaN.
     pub fn track_tangent(&mut self, on: bool) {
         self.tracking = on;
         self.tangent = on.then_some(IDENTITY4);
         self.content_tangent = None;
     }
 
-    /// The tracked tangent since the last `set_state`, if tracking and available.
+    /// The tracked tangent since the last `set_state`, if tracking and available (for
+    /// `jfo` its velocity columns are NaN once a step was taken: not tracked).
     pub fn tangent(&self) -> Option<[[f64; 4]; 4]> {
         self.tangent
     }
