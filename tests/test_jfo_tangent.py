@@ -2,9 +2,9 @@
 the kernel: one step and one whole cycle of the ``jfo`` baseline, straight and with a 1 µm
 barrel, at 24×8 and 48×16, the start content's oil fractions held (what the cycle map and
 its finite-difference probes hold). The ``jfo`` step tracks the position columns only (what
-the settling reads): those are checked, and the velocity columns are NaN. A consistency check of our own linearisation (the
-implicit function theorem at the converged semismooth Newton point, the content remap),
-not of the physics."""
+the settling reads): those are checked, and the velocity columns are NaN. A consistency
+check of our own linearisation (the implicit function theorem at the converged semismooth
+Newton point, the content remap), not of the physics."""
 
 from __future__ import annotations
 

@@ -136,8 +136,9 @@ fn direct_split(c: &mut Criterion) {
     g.finish();
 }
 
-/// The mass-conserving film: a steady solve from a flooded band (a cold start), the issue's
-/// aim of under 1 ms at 72×24.
+/// The mass-conserving film: a steady solve from a flooded band, the aim of under
+/// 1 ms at 72×24: `steady` starts from the grid halved (the default), `steady_flooded` from
+/// the flooded film.
 fn jfo(c: &mut Criterion) {
     let mut inp = input();
     inp.de_top = 0.0;
@@ -146,22 +147,25 @@ fn jfo(c: &mut Criterion) {
     g.warm_up_time(Duration::from_millis(500));
     g.measurement_time(Duration::from_secs(2));
     for (nt, nz) in GRIDS {
-        let mut s =
-            FilmSolver::new(Grid::new(nt, nz).unwrap(), Cavitation::Jfo, Method::Auto).unwrap();
-        let model = reynolds::cavitation::jfo::Jfo::default();
-        let sol = s
-            .solve_jfo(&inp, &model, None, None, &reynolds::solve::never)
-            .unwrap();
-        println!(
-            "jfo {nt}x{nz}: cavitated {:.3}, {} factorisations",
-            sol.cavitated_fraction, sol.iterations
-        );
-        g.bench_function(BenchmarkId::new("steady", format!("{nt}x{nz}")), |b| {
-            b.iter(|| {
-                s.solve_jfo(black_box(&inp), &model, None, None, &reynolds::solve::never)
-                    .unwrap()
-            })
-        });
+        for (name, coarse) in [("steady", true), ("steady_flooded", false)] {
+            let mut s =
+                FilmSolver::new(Grid::new(nt, nz).unwrap(), Cavitation::Jfo, Method::Auto).unwrap();
+            s.coarse_start = coarse;
+            let model = reynolds::cavitation::jfo::Jfo::default();
+            let sol = s
+                .solve_jfo(&inp, &model, None, None, &reynolds::solve::never)
+                .unwrap();
+            println!(
+                "jfo {name} {nt}x{nz}: cavitated {:.3}, {} factorisations",
+                sol.cavitated_fraction, sol.iterations
+            );
+            g.bench_function(BenchmarkId::new(name, format!("{nt}x{nz}")), |b| {
+                b.iter(|| {
+                    s.solve_jfo(black_box(&inp), &model, None, None, &reynolds::solve::never)
+                        .unwrap()
+                })
+            });
+        }
     }
     g.finish();
 }

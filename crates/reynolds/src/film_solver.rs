@@ -61,6 +61,13 @@ pub struct FilmSolver {
     threshold: Option<f64>,
     /// Cap on active-set iterations.
     pub max_active_set_iterations: usize,
+    /// Whether a steady mass-conserving solve from a flooded band starts from the grid
+    /// halved (`coarse_start`; on by default, the answer is the same to the Newton
+    /// tolerance); off: from the flooded film.
+    pub coarse_start: bool,
+    /// The mass-conserving film's steady solve on the grid halved in both directions, whose
+    /// split starts this grid's (`coarse_start`); made on first use.
+    coarse: Option<Box<FilmSolver>>,
 }
 
 impl FilmSolver {
@@ -101,6 +108,8 @@ impl FilmSolver {
             lu: None,
             threshold: None,
             max_active_set_iterations: 500,
+            coarse_start: true,
+            coarse: None,
         })
     }
 
@@ -235,6 +244,13 @@ impl FilmSolver {
             Some(theta) => Content::from_fractions(&st, input, theta)?,
             None => Content::flooded(&st, input),
         };
+        // A steady film from a flooded band: start from the split of the same film on the
+        // grid halved (its active-set steps cost a sixth), not from a flooded film whose
+        // cavity boundary the steps move a few cells at a time.
+        let coarse = match (dt, content) {
+            (None, None) => self.coarse_start(input, jfo, &st, p_cav, interrupted)?,
+            _ => None,
+        };
         let lu = match &mut self.lu {
             Some(lu) => lu,
             slot => slot.insert(BandLu::new(grid)?),
@@ -242,7 +258,7 @@ impl FilmSolver {
         let prob = jfo::Problem::new(&st, input, p_cav, jfo.supply, dt, &start.m)
             .with_transport(jfo.transport);
         let w = LoadWeights::new(&st, input);
-        let mut pair = prob.start(None, None);
+        let mut pair = coarse.unwrap_or_else(|| prob.start(None, None));
         let mut v = [input.de_top, input.de_bottom];
         let max_it = self.max_active_set_iterations;
         let solved = prob.solve(lu, &w, &mut pair, &mut v, None, max_it, interrupted)?;
@@ -311,6 +327,74 @@ impl FilmSolver {
                 face_flows: (q_top, q_bottom),
             }),
         })
+    }
+
+    /// Grids with fewer unknowns than this start the steady mass-conserving film flooded
+    /// (their active-set steps are cheap); larger ones from the grid halved.
+    pub const COARSE_START_UNKNOWNS: usize = 300;
+
+    /// The start of a steady mass-conserving solve from the same film on the grid halved
+    /// in both directions (itself started the same way): its gauge pressure and oil
+    /// fraction interpolated bilinearly onto this grid, the void `r = (1 − θ) h`. Only the
+    /// split matters (an active-set step solves its split exactly), so the answer is the
+    /// flooded start's to the Newton tolerance. `None` on a grid too small or not halvable,
+    /// or when the coarse solve fails (the fine one then starts flooded).
+    fn coarse_start(
+        &mut self,
+        input: &FilmInput,
+        jfo: &Jfo,
+        st: &Stencil,
+        p_cav: f64,
+        interrupted: &Interrupt<'_>,
+    ) -> Result<Option<jfo::Pair>> {
+        let g = self.grid;
+        if !self.coarse_start || g.n_unknowns() < Self::COARSE_START_UNKNOWNS || g.n_theta % 4 != 0
+        {
+            return Ok(None);
+        }
+        let Ok(gc) = Grid::new(g.n_theta / 2, g.n_z.div_ceil(2)) else {
+            return Ok(None);
+        };
+        let mut coarse = match self.coarse.take() {
+            Some(c) if c.grid == gc && c.cavitation == self.cavitation => c,
+            _ => Box::new(FilmSolver::new(gc, self.cavitation, self.method)?),
+        };
+        let solved = coarse.solve_jfo(input, jfo, None, None, interrupted);
+        self.coarse = Some(coarse);
+        let sol = match solved {
+            Ok(s) => s,
+            Err(crate::Error::Interrupted) => return Err(crate::Error::Interrupted),
+            Err(_) => return Ok(None),
+        };
+        let Some(oil) = &sol.oil else {
+            return Ok(None);
+        };
+        let (nzc, nz) = (gc.n_z, g.n_z);
+        // Coarse half-ring node (i, j): the full-ring fields' first n_half rows.
+        let at = |f: &[f64], x: f64, y: f64| {
+            let (i0, j0) = (x.floor() as usize, y.floor() as usize);
+            let (i1, j1) = ((i0 + 1).min(gc.n_half() - 1), (j0 + 1).min(nzc - 1));
+            let (a, b) = (x - i0 as f64, y - j0 as f64);
+            let v = |i: usize, j: usize| f[i * nzc + j];
+            (1.0 - a) * ((1.0 - b) * v(i0, j0) + b * v(i0, j1))
+                + a * ((1.0 - b) * v(i1, j0) + b * v(i1, j1))
+        };
+        let h = jfo::node_film(st, input);
+        let n = g.half_nodes();
+        let mut pair = jfo::Pair {
+            p: vec![0.0; n],
+            r: vec![0.0; n],
+        };
+        let zs = (nzc - 1) as f64 / (nz - 1) as f64;
+        for i in 0..g.n_half() {
+            for j in 0..nz {
+                let (x, y) = (0.5 * i as f64, j as f64 * zs);
+                let k = g.node(i, j);
+                pair.p[k] = (at(&sol.pressure, x, y) - p_cav).max(0.0);
+                pair.r[k] = ((1.0 - at(&oil.content, x, y)) * h[k]).max(0.0);
+            }
+        }
+        Ok(Some(pair))
     }
 
     /// As `solve`, polling `interrupted` during long iterations.
@@ -474,4 +558,67 @@ fn relative_residual(st: &Stencil, f: &[f64], p: &[f64], held: Option<&[bool]>, 
         }
     }
     worst
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The steady mass-conserving film started from the grid halved solves the same
+    /// problem as from a flooded band: the same cavity and loads to the Newton tolerance
+    /// (achieved: equal to ~1e-15 relative; 1e-10 allows a different last split step),
+    /// in fewer factorisations of the fine grid.
+    #[test]
+    fn the_coarse_start_finds_the_flooded_starts_film() {
+        let c = 4e-6;
+        let input = FilmInput {
+            radius: 11.5e-3,
+            clearance: c,
+            viscosity: 5e-3,
+            piston_length: 22e-3,
+            band_end: 20.8e-3,
+            pin_z: 11e-3,
+            e_top: 0.3 * c,
+            e_bottom: -0.2 * c,
+            de_top: 0.0,
+            de_bottom: 0.0,
+            sliding_speed: -2.83,
+            p_top: 600e3,
+            p_bottom: 114.8e3,
+            profile: Default::default(),
+        };
+        let jfo = Jfo::default();
+        let grid = Grid::new(72, 24).unwrap();
+        let mut runs = Vec::new();
+        for coarse in [false, true] {
+            let mut s = FilmSolver::new(grid, Cavitation::Jfo, Method::Auto).unwrap();
+            s.coarse_start = coarse;
+            runs.push(
+                s.solve_jfo(&input, &jfo, None, None, &solve::never)
+                    .unwrap(),
+            );
+        }
+        let (flooded, coarse) = (&runs[0], &runs[1]);
+        assert!(coarse.cavitated_fraction > 0.1, "the film must cavitate");
+        assert_eq!(coarse.cavitated_fraction, flooded.cavitated_fraction);
+        let l = |s: &FilmSolution| {
+            let q = s.oil.as_ref().map_or((0.0, 0.0), |o| o.face_flows);
+            [
+                s.loads.force,
+                s.loads.moment,
+                s.loads.friction_force,
+                q.0,
+                q.1,
+            ]
+        };
+        for (a, b) in l(coarse).iter().zip(l(flooded)) {
+            assert!((a - b).abs() <= 1e-10 * b.abs(), "{a} vs {b}");
+        }
+        assert!(
+            coarse.iterations < flooded.iterations,
+            "{} vs {}",
+            coarse.iterations,
+            flooded.iterations
+        );
+    }
 }

@@ -875,7 +875,9 @@ mod tangent {
             let c = piston().clearance;
             let dt = self.run[0].dt;
             let mut worst: f64 = 0.0;
-            for col in 0..4 {
+            // The jfo step tracks the position columns only (what the settling reads).
+            assert!(t.iter().all(|row| row[2].is_nan() && row[3].is_nan()));
+            for col in 0..2 {
                 // 1e-4 C in the positions, a velocity moving them by as much over a step.
                 let h = if col < 2 { 1e-4 * c } else { 1e-4 * c / dt };
                 let shift = |sign: f64| {
