@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 PY_SOURCES := python tests benchmarks
 
-.PHONY: demo test setup build wheel lint rust-test py-test pytest bench clean
+.PHONY: demo test ci setup build wheel lint lint-rust lint-py rust-test py-test pytest bench clean
 
 $(BIN)/maturin:
 	$(PYTHON) -m venv $(VENV)
@@ -33,9 +33,15 @@ wheel: $(BIN)/maturin
 demo: build
 	$(BIN)/pistondyn run --out out
 
-lint: build
+lint: lint-rust lint-py
+
+# Needs no venv or release build (clippy checks in target/debug): `make test` runs it beside
+# `build`.
+lint-rust:
 	cargo fmt --all --check
 	cargo clippy --all-targets -- -D warnings
+
+lint-py: build
 	$(BIN)/ruff check $(PY_SOURCES)
 	$(BIN)/ruff format --check $(PY_SOURCES)
 	$(BIN)/mypy
@@ -48,15 +54,27 @@ rust-test:
 py-test: build wheel
 	$(MAKE) --no-print-directory pytest
 
-# The Python suite alone, on what `build` and `wheel` made.
+# The Python suite alone, on what `build` and `wheel` made, in two processes (two cores; a
+# module's tests stay in one process, so its module-scoped fixtures are computed once).
 pytest:
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n 2 --dist loadscope
 
-# Everything. The Rust tests (compiled, then run) go beside the Python suite: each keeps
-# about one core busy, and on two cores this saves their time from the whole run. Each
-# one's output is shown when it finishes.
-test: lint wheel
-	$(MAKE) --no-print-directory -j2 --output-sync=target rust-test pytest
+# Everything, two steps at a time (two cores), each step's output shown when it finishes:
+# clippy beside the release build (pip's install and the one-crate-at-a-time compile of
+# faer leave a core free), then the Python suite and beside it the Rust tests and the
+# Python lint.
+test:
+	$(MAKE) --no-print-directory -j2 --output-sync=target ci
+
+ci: lint-rust build wheel pytest rust-test lint-py
+
+# In `make test` only: the wheel and the Rust tests after the release build, whose compiled
+# dependencies they reuse (same profile and features, see crates/pistondyn-py/Cargo.toml),
+# so nothing compiles twice; the Python suite after the wheel (tests/test_wheel.py).
+ifeq ($(MAKECMDGOALS),ci)
+wheel rust-test: | build
+pytest: | build wheel
+endif
 
 bench: build
 	cargo bench -p reynolds --bench film
