@@ -47,9 +47,20 @@ def coarse_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
-def test_run_writes_summary_series_and_figures(coarse_file: Path, tmp_path: Path) -> None:
-    out = tmp_path / "out"
-    res = pistondyn("run", str(coarse_file), "--out", str(out))
+@pytest.fixture(scope="module")
+def coarse_run(
+    coarse_file: Path, tmp_path_factory: pytest.TempPathFactory
+) -> tuple[subprocess.CompletedProcess[str], Path]:
+    """`pistondyn run` of the coarse case with its progress bar, run once for the tests
+    that read its output (they only read it)."""
+    out = tmp_path_factory.mktemp("coarse-run") / "out"
+    return pistondyn("run", str(coarse_file), "--out", str(out)), out
+
+
+def test_run_writes_summary_series_and_figures(
+    coarse_run: tuple[subprocess.CompletedProcess[str], Path],
+) -> None:
+    res, out = coarse_run
     assert res.returncode == 0, res.stderr
     assert "friction power" in res.stdout and "cm³/h" in res.stdout and "µm" in res.stdout
     summary = json.loads((out / "summary.json").read_text(), parse_constant=reject_constant)
@@ -79,12 +90,14 @@ def test_run_writes_summary_series_and_figures(coarse_file: Path, tmp_path: Path
 
 
 def test_help_documents_every_command() -> None:
+    helps = {}
     for cmd in ([], ["run"], ["sweep"], ["paper"]):
         res = pistondyn(*cmd, "--help")
         assert res.returncode == 0
         assert "--out" in res.stdout or cmd == []
-    assert "--vary" in pistondyn("sweep", "--help").stdout
-    assert "--dask" in pistondyn("sweep", "--help").stdout
+        helps[" ".join(cmd)] = res.stdout
+    assert "--vary" in helps["sweep"]
+    assert "--dask" in helps["sweep"]
 
 
 BAD_FILES = {
@@ -292,9 +305,9 @@ def test_quiet_run_prints_no_bar(coarse_file: Path, tmp_path: Path) -> None:
 
 
 def test_progress_shows_the_distance_to_settling_not_a_cycle_total(
-    coarse_file: Path, tmp_path: Path
+    coarse_run: tuple[subprocess.CompletedProcess[str], Path],
 ) -> None:
-    res = pistondyn("run", str(coarse_file), "--out", str(tmp_path))
+    res, _ = coarse_run
     assert res.returncode == 0
     assert "settling" in res.stderr and "distance" in res.stderr
     assert "/400" not in res.stderr  # no total of max_cycles
