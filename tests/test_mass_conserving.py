@@ -255,7 +255,7 @@ def test_the_content_is_slaved_to_the_orbit(first_cycle: StepperCycle) -> None:
 def test_a_starved_crown_leaves_a_content_that_follows_the_orbit() -> None:
     # With 95 % of the gap supplied at the crown the band is not full at TDC: the content
     # at the start of a cycle has a deficit that changes as the orbit does.
-    cmap = CaseMap(jfo(**{"oil.crown_fraction": 0.95}))
+    cmap = CaseMap(jfo(**{"oil.supply": "fractions", "oil.crown_fraction": 0.95}))
     c1 = cmap((0.0, 0.0, 0.0, 0.0))
     c2 = cmap(c1.end, (c1, "end"))
     assert c2.start_content is not None and c2.end_content is not None
@@ -276,7 +276,9 @@ def test_the_settling_history_records_the_content_periodicity(baseline: Result) 
 def test_film_at_replays_the_cycle_with_its_start_content(tmp_path: Path) -> None:
     # A starved crown leaves a content at TDC that differs from flooded: replaying without
     # it would give another film.
-    r = quiet_simulate(jfo(**{"oil.crown_fraction": 0.95, "numerics.max_cycles": 6}))
+    r = quiet_simulate(
+        jfo(**{"oil.supply": "fractions", "oil.crown_fraction": 0.95, "numerics.max_cycles": 6})
+    )
     assert r.start_content is not None and float(np.min(r.start_content[0])) < 0.99
     k = 120
     film = r.film_at(k)
@@ -443,7 +445,9 @@ def test_a_starved_skirt_end_reaches_the_kernel(first_cycle: StepperCycle) -> No
     # inflow in proportion to the fill, is the kernel test
     # a_starved_skirt_end_feeds_the_film_in_proportion_to_its_fill): half a fill there
     # changes the first cycle from the centre, which the flooded default leaves as it was.
-    starved = CaseMap(jfo(**{"oil.skirt_fraction": 0.5}))((0.0, 0.0, 0.0, 0.0))
+    starved = CaseMap(jfo(**{"oil.supply": "fractions", "oil.skirt_fraction": 0.5}))(
+        (0.0, 0.0, 0.0, 0.0)
+    )
     flooded = CaseMap(jfo(**{"oil.skirt_fraction": 1.0}))((0.0, 0.0, 0.0, 0.0))
     assert np.array_equal(flooded.series["leakage"], first_cycle.series["leakage"])
     assert not np.allclose(starved.series["leakage"], flooded.series["leakage"], rtol=1e-3)

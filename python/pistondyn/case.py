@@ -531,6 +531,29 @@ class Oil(_Section):
     bore's end while the skirt protrudes) is fed with, in [0, 1]: 1 (the default) is a
     skirt end in the crankcase's splash; < 1 a starved end, only with the mass-conserving
     film, ``"jfo"``."""
+    supply: Literal["flooded", "fractions", "bore_film"] = spec(
+        "flooded",
+        "-",
+        "the oil fed at the band's ends: 'flooded' (both ends full), 'fractions' "
+        "(oil.crown_fraction, oil.skirt_fraction) or 'bore_film' ('jfo': the oil the skirt "
+        "left on the bore, oil.crankcase_supply below the bore)",
+        one_of("flooded", "fractions", "bore_film"),
+    )
+    """``"bore_film"`` (docs/theory.md, "The oil supply from the bore"): the bore carries a
+    film per ring column on its own axial grid; an end that uncovers the bore leaves there
+    the oil leaving the gap across it, an end that covers the bore takes the film in (fill
+    fraction = (film swept + ridge) / (swept length × gap), capped at 1); the excess is
+    pushed ahead of the edge as a ridge; what the crown pushes to its TDC reach goes into
+    the cylinder. Only with ``numerics.cavitation = "jfo"``."""
+    crankcase_supply: float = spec(
+        1.0,
+        "-",
+        "oil fraction fed at the band's lower end while the skirt protrudes from the bore "
+        "(oil.supply = 'bore_film'; 1 = flooded)",
+        between(0.0, 1.0, closed=True),
+    )
+    """In [0, 1]: the crankcase's splash on the protruding skirt. While the whole skirt is
+    inside the bore its lower end reads the bore's film like the crown."""
     temperature: float | None = spec(
         None,
         "°C",
@@ -1417,6 +1440,26 @@ class Case:
                 o.skirt_fraction,
                 "a starved skirt end (< 1) needs the mass-conserving film, "
                 f"numerics.cavitation = 'jfo' (it is {n.cavitation!r})",
+            )
+        for name in ("crown_fraction", "skirt_fraction"):
+            if getattr(o, name) != 1.0 and o.supply != "fractions":
+                raise CaseError(
+                    f"oil.{name}",
+                    getattr(o, name),
+                    f"a fraction other than 1 needs oil.supply = 'fractions' (it is {o.supply!r})",
+                )
+        if o.supply == "bore_film" and n.cavitation != "jfo":
+            raise CaseError(
+                "oil.supply",
+                o.supply,
+                "the oil film on the bore needs the mass-conserving film, numerics.cavitation "
+                f"= 'jfo' (it is {n.cavitation!r})",
+            )
+        if o.crankcase_supply != 1.0 and o.supply != "bore_film":
+            raise CaseError(
+                "oil.crankcase_supply",
+                o.crankcase_supply,
+                f"feeds the bore film's model: needs oil.supply = 'bore_film' (it is {o.supply!r})",
             )
         if n.content_transport != "upwind" and n.cavitation != "jfo":
             raise CaseError(
