@@ -301,6 +301,70 @@ impl PyStepper {
         self.inner.reset_content();
     }
 
+    /// The oil film on the bore (`oil.supply = "bore_film"`), or `None`: a dict of `film`
+    /// (m, `(n_theta/2 + 1, cells)`, half-ring columns from θ = 0 by the grid's spacing,
+    /// cells along the bore from the crown's TDC position), `ridge` (m³ per column,
+    /// `(2, n_theta/2 + 1)`: ahead of the crown and of the band's lower end), `length` (m),
+    /// `crankcase` (-), `to_cylinder` and `from_crankcase` (m³ since it was set).
+    fn bore_film<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(b) = self.inner.bore_film() else {
+            return Ok(None);
+        };
+        let n = self.inner.grid().n_half();
+        let d = PyDict::new(py);
+        let film = Array2::from_shape_vec((n, b.cells), b.film.clone()).map_err(internal)?;
+        d.set_item("film", PyArray2::from_owned_array(py, film))?;
+        let ridge: Vec<f64> = b.ridge.iter().flatten().copied().collect();
+        let ridge = Array2::from_shape_vec((2, n), ridge).map_err(internal)?;
+        d.set_item("ridge", PyArray2::from_owned_array(py, ridge))?;
+        d.set_item("length", b.length)?;
+        d.set_item("crankcase", b.crankcase)?;
+        d.set_item("to_cylinder", b.to_cylinder)?;
+        d.set_item("from_crankcase", b.from_crankcase)?;
+        Ok(Some(d))
+    }
+
+    /// Sets the oil film on the bore: `film` (m, `(n_theta/2 + 1, cells)`) over the bore's
+    /// `length` (m) from the crown's TDC position, `ridge` (m³, `(2, n_theta/2 + 1)`; `None`:
+    /// none), the crankcase's fill fraction `crankcase`; the counters start at 0. `film =
+    /// None` removes it (the ends are fed by the fractions again).
+    #[pyo3(signature = (film, length=1.0, crankcase=1.0, ridge=None))]
+    fn set_bore_film(
+        &mut self,
+        film: Option<PyReadonlyArray2<'_, f64>>,
+        length: f64,
+        crankcase: f64,
+        ridge: Option<PyReadonlyArray2<'_, f64>>,
+    ) -> PyResult<()> {
+        let Some(film) = film else {
+            return self.inner.set_bore_film(None).map_err(to_py);
+        };
+        let g = self.inner.grid();
+        let n = g.n_half();
+        let shape = film.as_array().shape().to_vec();
+        if shape[0] != n || shape[1] == 0 {
+            return Err(to_py(reynolds::Error::InvalidInput {
+                name: "bore_film",
+                value: reynolds::Value::Shown(format!("{shape:?}")),
+                rule: format!("must have shape ({n}, cells >= 1): the half ring's columns"),
+            }));
+        }
+        let mut b = reynolds::BoreFilm::new(g, length, shape[1], crankcase).map_err(to_py)?;
+        b.film = film.as_array().iter().copied().collect();
+        if let Some(r) = ridge {
+            if r.as_array().shape() != [2, n] {
+                return Err(to_py(reynolds::Error::InvalidInput {
+                    name: "ridge",
+                    value: reynolds::Value::Shown(format!("{:?}", r.as_array().shape())),
+                    rule: format!("must have shape (2, {n})"),
+                }));
+            }
+            let a = r.as_array();
+            b.ridge = [a.row(0).to_vec(), a.row(1).to_vec()];
+        }
+        self.inner.set_bore_film(Some(b)).map_err(to_py)
+    }
+
     /// The film solved in the last step (positions held at the step's start, velocities of
     /// the step): `theta` (rad), `z` (m), `film` (m) and `pressure` (Pa) on the full grid;
     /// `None` before the first step after `set_state`.

@@ -239,7 +239,7 @@ impl FilmSolver {
             Some(lu) => lu,
             slot => slot.insert(BandLu::new(grid)?),
         };
-        let prob = jfo::Problem::new(&st, input, p_cav, jfo.supply, dt, &start.m)
+        let prob = jfo::Problem::new(&st, input, p_cav, jfo.supply.clone(), dt, &start.m)
             .with_transport(jfo.transport);
         let w = LoadWeights::new(&st, input);
         let mut pair = prob.start(None, None);

@@ -44,7 +44,7 @@ pub use bore::Bore;
 pub use cavitation::Cavitation;
 pub use contact::{Asperity, ContactLoads};
 pub use dynamics::{
-    GumbelFlows, LastFilm, Model, PistonParams, State, StepInput, StepOutput, Stepper,
+    BoreFilm, GumbelFlows, LastFilm, Model, PistonParams, State, StepInput, StepOutput, Stepper,
 };
 pub use error::{Error, Result, Value};
 pub use film::{FilmInput, Profile};

@@ -8,15 +8,19 @@
 //! more variant of `EndFill`, read by the same calls.
 
 use crate::error::{invalid, Result};
+use std::sync::Arc;
 
 /// The oil at one end of the band.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub enum EndFill {
     /// Full of oil (`θ = 1`).
     #[default]
     Flooded,
     /// A fill fraction `θ` in `[0, 1]` of the gap, the same around the ring.
     Fraction(f64),
+    /// A fill fraction per half-ring column, in `[0, 1]`, set for one step (the oil on the
+    /// bore, `dynamics::bore_film`).
+    Columns(Arc<[f64]>),
 }
 
 impl EndFill {
@@ -31,10 +35,11 @@ impl EndFill {
 
     /// The oil fraction fed at half-ring column `i`.
     #[inline]
-    pub fn fraction(&self, _i: usize) -> f64 {
+    pub fn fraction(&self, i: usize) -> f64 {
         match *self {
             Self::Flooded => 1.0,
             Self::Fraction(f) => f,
+            Self::Columns(ref c) => c[i],
         }
     }
 
@@ -42,23 +47,27 @@ impl EndFill {
         match *self {
             Self::Flooded => true,
             Self::Fraction(f) => f == 1.0,
+            Self::Columns(ref c) => c.iter().all(|&f| f == 1.0),
         }
     }
 
     /// `name` names the argument in the error.
     pub fn validate(&self, name: &'static str) -> Result<()> {
-        if let Self::Fraction(f) = *self {
-            if !(f.is_finite() && (0.0..=1.0).contains(&f)) {
-                return Err(invalid(name, f, "must lie in [0, 1]"));
-            }
+        let bad = |f: f64| !(f.is_finite() && (0.0..=1.0).contains(&f));
+        match self {
+            Self::Fraction(f) if bad(*f) => Err(invalid(name, *f, "must lie in [0, 1]")),
+            Self::Columns(c) => match c.iter().find(|&&f| bad(f)) {
+                Some(&f) => Err(invalid(name, f, "must lie in [0, 1]")),
+                None => Ok(()),
+            },
+            _ => Ok(()),
         }
-        Ok(())
     }
 }
 
 /// The supply at both ends: the crown (`z = 0`, the compression chamber's side) and the
 /// skirt (the band's lower end, the crankcase's side).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct EndSupply {
     pub crown: EndFill,
     pub skirt: EndFill,
@@ -92,8 +101,8 @@ impl EndSupply {
     /// needs both ends flooded to say which is not).
     pub fn starved(&self) -> Option<(&'static str, f64)> {
         [
-            ("crown_fraction", self.crown),
-            ("skirt_fraction", self.skirt),
+            ("crown_fraction", &self.crown),
+            ("skirt_fraction", &self.skirt),
         ]
         .into_iter()
         .find(|(_, e)| !e.is_flooded())

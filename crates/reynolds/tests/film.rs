@@ -781,7 +781,7 @@ fn jfo_reports_its_band_lu_and_refuses_an_ignored_solver() {
         viscosity: 5e-3,
     };
     let model = Model::new(Cavitation::Jfo);
-    let s = Stepper::with_model(p, g, model, Method::Auto).unwrap();
+    let s = Stepper::with_model(p, g, model.clone(), Method::Auto).unwrap();
     assert_eq!(s.method(), Method::Banded);
     let err = Stepper::with_model(p, g, model, Method::Direct).unwrap_err();
     assert!(

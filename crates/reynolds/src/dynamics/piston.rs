@@ -67,7 +67,7 @@ impl PistonParams {
 }
 
 /// Modelling choices of the dynamics that move the headline numbers.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Model {
     pub cavitation: Cavitation,
     /// Include the film friction `F_f` in the rod's side force
@@ -172,6 +172,16 @@ pub struct StepOutput {
     /// over the gap); 0 when the split is exact, at most 1e-6 (`Problem::ACCEPT`,
     /// `Problem::STALL_TOLERANCE`) when it had to be accepted inexact. 0 for the other models.
     pub cavitation_violation: f64,
+    /// `jfo` (NaN otherwise): the arc-weighted mean oil fraction fed at the crown and at the
+    /// band's lower end in the step (`-`, in `[0, 1]`).
+    pub supply_crown: f64,
+    pub supply_lower: f64,
+    /// `jfo` with the bore film (NaN otherwise): the oil on the bore and in the ridges
+    /// ahead of the ends after the step (m³); the oil carried into the cylinder past the
+    /// crown and the net oil supplied by the crankcase over the step, per second (m³/s).
+    pub bore_oil: f64,
+    pub cylinder_oil_flow: f64,
+    pub crankcase_oil_flow: f64,
     /// Minimum film over the band at the new position (m) and where (m below the crown).
     pub min_film: f64,
     pub min_film_z: f64,
@@ -184,7 +194,7 @@ pub struct StepOutput {
 
 impl StepOutput {
     /// Names of the recorded series, in the order of `values()`.
-    pub const FIELDS: [&'static str; 27] = [
+    pub const FIELDS: [&'static str; 32] = [
         "e_top",
         "e_bottom",
         "v_top",
@@ -206,6 +216,11 @@ impl StepOutput {
         "oil_volume",
         "mass_residual",
         "cavitation_violation",
+        "supply_crown",
+        "supply_lower",
+        "bore_oil",
+        "cylinder_oil_flow",
+        "crankcase_oil_flow",
         "min_film",
         "min_film_z",
         "cavitated_fraction",
@@ -215,7 +230,7 @@ impl StepOutput {
     ];
 
     /// The recorded values in the order of `FIELDS` (counts as `f64`).
-    pub fn values(&self) -> [f64; 27] {
+    pub fn values(&self) -> [f64; 32] {
         [
             self.e_top,
             self.e_bottom,
@@ -238,6 +253,11 @@ impl StepOutput {
             self.oil_volume,
             self.mass_residual,
             self.cavitation_violation,
+            self.supply_crown,
+            self.supply_lower,
+            self.bore_oil,
+            self.cylinder_oil_flow,
+            self.crankcase_oil_flow,
             self.min_film,
             self.min_film_z,
             self.cavitated_fraction,

@@ -36,7 +36,7 @@ use crate::error::{invalid, pressure, Result};
 use crate::supply::EndSupply;
 
 /// Boundary conditions of the mass-conserving film.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Jfo {
     /// Cavity pressure `p_cav` (Pa, absolute); `None`: the pressure at the band's lower end
     /// (the crankcase: the oil is saturated with refrigerant there and gives gas off below).

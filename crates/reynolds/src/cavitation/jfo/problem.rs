@@ -419,6 +419,25 @@ impl<'a> Problem<'a> {
         (kappa * top, kappa * bottom)
     }
 
+    /// `flows` per half-ring column (m³/s, `+z`, relative to the piston): the first and last
+    /// interior faces' fluxes of column `i` (the oil film on the bore needs them per column).
+    pub fn column_flows(&self, pair: &Pair) -> Vec<(f64, f64)> {
+        let g = self.grid();
+        let nz = g.n_z;
+        let p = self.pressure(pair);
+        let kappa = self.input.clearance.powi(3) / (6.0 * self.input.viscosity);
+        (0..g.n_half())
+            .map(|i| {
+                let flux = |face: usize| {
+                    let (lo, hi) = (g.node(i, face), g.node(i, face + 1));
+                    self.st.a_north(i, face) * (p[lo] - p[hi])
+                        - self.cu[i] * self.hf[i * (nz - 1) + face] * self.face_theta(pair, i, face)
+                };
+                (kappa * flux(0), kappa * flux(nz - 2))
+            })
+            .collect()
+    }
+
     /// The content after the step (m): the gap less the void inside, the boundary content
     /// at the ends.
     pub fn content_after(&self, pair: &Pair, v: [f64; 2]) -> Vec<f64> {

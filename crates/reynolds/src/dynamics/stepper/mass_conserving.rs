@@ -1,6 +1,7 @@
 //! The `jfo` step: the mass-conserving film and the equations of motion in one
 //! semismooth Newton, the content carried from the last step.
 
+use super::bore::supply_record;
 use super::tangent::JfoStep;
 use super::*;
 
@@ -19,7 +20,7 @@ impl Stepper {
         mut v: [f64; 2],
     ) -> Result<([f64; 2], Outcome, usize, usize)> {
         let g = self.grid;
-        let jfo = self.model.jfo;
+        let mut jfo = self.model.jfo.clone();
         let p_cav = jfo
             .cavity_pressure_for(film.p_top, film.p_bottom)
             .map_err(|e| e.at(s.crank_angle))?;
@@ -33,6 +34,13 @@ impl Stepper {
                 Content::flooded(st, &before)
             }
         };
+        // `bore_film`: the step's supply from the oil on the bore.
+        let plan = self.bore_plan(s, film, st, content.band_end)?;
+        if let Some(p) = &plan {
+            jfo.supply = p.supply.clone();
+            // The step's tangent is not derived through the bore film: probes take over.
+            self.tangent = None;
+        }
         // The oil before the step, on the band it lived on; the remap moves some across
         // the ends.
         let v_old = jfo::volume(g, film.radius, content.band_end, &content.m);
@@ -46,7 +54,7 @@ impl Stepper {
             Some(lu) => lu,
             None => BandLu::new(g)?,
         };
-        let mut prob = Problem::new(st, film, p_cav, jfo.supply, Some(s.dt), &content.m);
+        let mut prob = Problem::new(st, film, p_cav, jfo.supply.clone(), Some(s.dt), &content.m);
         prob = prob.with_transport(jfo.transport);
         if let Some(last) = &content.pair {
             prob = prob.scaled_to(last);
@@ -100,6 +108,7 @@ impl Stepper {
             Some(s.dt),
         );
         let residual = (v_new - v_old) / s.dt - flows.inflow + flows.leakage;
+        let bore = plan.map(|p| self.bore_update(&p, &prob, &pair, moved, s.dt));
         let flags = prob.cavitated(&pair);
         let pressure = prob.pressure(&pair);
         content.m = m_new;
@@ -119,6 +128,7 @@ impl Stepper {
                 volume: v_new,
                 residual,
                 violation: solved.violation,
+                supply: supply_record(g, film.radius, &jfo.supply, bore),
             }),
         };
         Ok((v, outcome, solved.iterations, solved.iterations))

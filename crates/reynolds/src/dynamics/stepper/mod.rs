@@ -19,6 +19,7 @@
 //! tangent of the steps), `record` (the record of a step). The film's response to the
 //! velocities is `cavitation::response`.
 
+use super::bore_film::BoreFilm;
 use super::piston::{Model, PistonParams, State, StepInput, StepOutput};
 use crate::assemble::Stencil;
 use crate::cavitation::jfo::{self, Content, Coupling, Problem};
@@ -31,6 +32,7 @@ use crate::loads::{self, EndFlows, LoadWeights};
 use crate::solve::{self, linear_parts, BandLu, Factor, Interrupt, Method};
 use nalgebra::{Matrix2, Vector2};
 
+mod bore;
 mod mass_conserving;
 mod motion;
 mod record;
@@ -88,6 +90,9 @@ pub struct Stepper {
     /// `tangent`; `None`: the start content's fractions held, set at the next step).
     content_tangent: Option<Vec<[f64; 4]>>,
     last: Option<LastFilm>,
+    /// `jfo` with `oil.supply = "bore_film"`: the oil on the bore, updated once per
+    /// accepted step (`None`: the ends are fed by `model.jfo.supply`).
+    bore: Option<BoreFilm>,
     /// Cap on Newton (mask) iterations per step.
     pub max_newton: usize,
     /// Relative tolerance on the velocity update.
@@ -150,6 +155,7 @@ impl Stepper {
             tangent: None,
             content_tangent: None,
             last: None,
+            bore: None,
             max_newton: 60,
             tol: 1e-10,
         })
@@ -164,7 +170,7 @@ impl Stepper {
     }
 
     pub fn model(&self) -> Model {
-        self.model
+        self.model.clone()
     }
 
     pub fn cavitation(&self) -> Cavitation {
@@ -361,15 +367,39 @@ impl Stepper {
     /// Newton on the velocities for one set of linear parts, with a backtracking line
     /// search (for `gumbel` the residual is piecewise linear in `v`, and a plain
     /// semi-smooth Newton can cycle between masks). Returns `v` and the iterations used.
-    /// Advances one crank step. A failed step leaves the stepper as it was (state and
-    /// `jfo` content).
+    /// Advances one crank step. A failed step leaves the stepper as it was (state, `jfo`
+    /// content and bore film).
     pub fn step(&mut self, s: &StepInput) -> Result<StepOutput> {
         let before = self.content.clone();
+        let bore = self.bore.clone();
         let out = self.try_step(s);
         if out.is_err() {
             self.content = before;
+            self.bore = bore;
         }
         out
+    }
+
+    /// Sets the oil film on the bore (`jfo` only; `None`: the ends are fed by the model's
+    /// `EndSupply`). Its grid's columns must be the half ring's.
+    pub fn set_bore_film(&mut self, bore: Option<BoreFilm>) -> Result<()> {
+        if let Some(b) = &bore {
+            if self.model.cavitation.scheme() != Scheme::MassConserving {
+                return Err(invalid(
+                    "supply",
+                    Value::Name("bore_film".into()),
+                    "the oil film on the bore needs the mass-conserving film ('jfo')",
+                ));
+            }
+            b.check(self.grid)?;
+        }
+        self.bore = bore;
+        Ok(())
+    }
+
+    /// The oil film on the bore, if the stepper carries one.
+    pub fn bore_film(&self) -> Option<&BoreFilm> {
+        self.bore.as_ref()
     }
 
     fn try_step(&mut self, s: &StepInput) -> Result<StepOutput> {

@@ -26,6 +26,8 @@ pub(super) struct OilBalance {
     pub(super) residual: f64,
     /// Largest complementarity violation of the accepted split (0 when exact).
     pub(super) violation: f64,
+    /// The ends' supply and the bore film's bookkeeping.
+    pub(super) supply: super::bore::SupplyRecord,
 }
 
 impl Stepper {
@@ -121,6 +123,11 @@ impl Stepper {
             oil_volume: oil.map_or(nan, |o| o.volume),
             mass_residual: oil.map_or(nan, |o| o.residual),
             cavitation_violation: oil.map_or(0.0, |o| o.violation.max(0.0)),
+            supply_crown: oil.map_or(nan, |o| o.supply.crown),
+            supply_lower: oil.map_or(nan, |o| o.supply.lower),
+            bore_oil: oil.map_or(nan, |o| o.supply.bore_oil),
+            cylinder_oil_flow: oil.map_or(nan, |o| o.supply.to_cylinder),
+            crankcase_oil_flow: oil.map_or(nan, |o| o.supply.from_crankcase),
             min_film,
             min_film_z,
             cavitated_fraction: loads::flagged_fraction(st, &outcome.flags),
