@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
 import pytest
 
 from pistondyn import Case, CaseError
@@ -54,3 +55,35 @@ def test_the_supplies_that_are_allowed() -> None:
     assert c.oil.crown_fraction == 0.9
     c = Case().replace({**JFO, "oil.supply": "bore_film", "oil.crankcase_supply": 0.2})
     assert c.oil.crankcase_supply == 0.2
+
+
+def _bore_case(**changes: object) -> Case:
+    return Case().replace(
+        {**JFO, "oil.supply": "bore_film", "numerics.steps_per_cycle": 180, **changes}
+    )
+
+
+def test_a_cycle_balances_the_oil_with_the_bore_the_cylinder_and_the_crankcase() -> None:
+    # Over each cycle: supplied by the crankcase − carried into the cylinder = change of
+    # the oil on the bore + change of the oil in the gap (conservation; independent of the
+    # film solve). Two cycles from the centre, the second from the first's fast fields.
+    from pistondyn.cycle_map import CaseMap
+
+    cmap = CaseMap(_bore_case())
+    c1 = cmap((0.0, 0.0, 0.0, 0.0))
+    c2 = cmap(c1.end, (c1, "end"))
+    dt = cmap.dt
+    for cyc, bore0, gap0 in ((c2, c1.series["bore_oil"][-1], c1.series["oil_volume"][-1]),):
+        s = cyc.series
+        supplied = float(np.sum(s["crankcase_oil_flow"])) * dt
+        carried = float(np.sum(s["cylinder_oil_flow"])) * dt
+        stored = (s["bore_oil"][-1] - bore0) + (s["oil_volume"][-1] - gap0)
+        scale = float(np.max(np.abs(s["leakage"]))) * dt * cmap.steps
+        # Achieved ~1e-15 of the cycle's leakage volume; round-off margin.
+        assert abs(supplied - carried - stored) < 1e-11 * scale
+    # The supply recorded: fractions in [0, 1], the crankcase's while the skirt protrudes.
+    s = c2.series
+    assert np.all((s["supply_crown"] >= 0) & (s["supply_crown"] <= 1))
+    out = cmap.drive.band_end < cmap.case.piston.length
+    assert np.all(s["supply_lower"][out] == 1.0)
+    assert c2.start_bore is not None and c2.end_bore is not None

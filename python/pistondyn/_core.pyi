@@ -1,7 +1,7 @@
 """Type stubs of the compiled kernel bindings (checked with ``python -m mypy.stubtest``)."""
 
 from collections.abc import Mapping, Sequence
-from typing import Literal, Self, final
+from typing import Any, Literal, Self, final
 
 import numpy as np
 import numpy.typing as npt
@@ -349,6 +349,24 @@ class Stepper:
         ``band_end`` (m) at the current positions."""
     def reset_content(self) -> None:
         """Flood the band again at the next step."""
+    def bore_film(self) -> dict[str, Any] | None:
+        """``oil.supply = "bore_film"``: the oil on the bore, or ``None``. ``film`` (m,
+        ``(n_theta/2 + 1, cells)``: half-ring columns from θ = 0, cells along the bore from
+        the crown's TDC position), ``ridge`` (m³ per column, ``(2, n_theta/2 + 1)``: ahead
+        of the crown and of the band's lower end), ``length`` (m), ``crankcase`` (-),
+        ``to_cylinder`` and ``from_crankcase`` (m³ since it was set)."""
+    def set_bore_film(
+        self,
+        film: npt.NDArray[np.float64] | None,
+        length: float = 1.0,
+        crankcase: float = 1.0,
+        ridge: npt.NDArray[np.float64] | None = None,
+    ) -> None:
+        """Feed the ends from the oil on the bore (``jfo`` only; docs/theory.md, "The oil
+        supply from the bore"): ``film`` (m, ``(n_theta/2 + 1, cells)``) over the bore's
+        ``length`` (m), the ridges ``ridge`` (m³, ``(2, n_theta/2 + 1)``; ``None``: none),
+        the crankcase's fill fraction ``crankcase``; the counters start at 0. ``film = None``
+        feeds the ends from the fractions again. Needs each step's ``displacement``."""
     def track_tangent(self, on: bool) -> None:
         """Track the tangent of the steps, ``∂state/∂state₀`` over ``(e_top, e_bottom,
         v_top, v_bottom)`` (4×4), reset to the identity by ``set_state``: the cycle map's

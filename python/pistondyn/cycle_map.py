@@ -30,11 +30,16 @@ from pistondyn.walls import wall_point, wall_reach
 
 Array = npt.NDArray[np.float64]
 
-__all__ = ["SERIES", "CaseMap", "Content", "StepperCycle", "make_stepper"]
+__all__ = ["SERIES", "Bore", "CaseMap", "Content", "StepperCycle", "make_stepper"]
 
 Content = tuple[npt.NDArray[np.float64], float]
 """The mass-conserving film's oil content: fractions θ ``(n_theta, n_z)`` at the positions
 of the moment, and the band they live on (m)."""
+
+Bore = tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]
+"""``oil.supply = "bore_film"``: the oil on the bore, the film (m, ``(n_theta/2 + 1,
+cells)``) and the ridges ahead of the crown and of the band's lower end (m³ per column,
+``(2, n_theta/2 + 1)``); ``_core.Stepper.bore_film``."""
 
 SERIES = KERNEL
 """The kernel's per-step series (``_core.STEP_OUTPUTS``), from :mod:`pistondyn.series`."""
@@ -57,6 +62,11 @@ class StepperCycle:
     model)."""
     end_content: Content | None = None
     """``jfo``: the oil content at the cycle's end."""
+    start_bore: Bore | None = None
+    """``oil.supply = "bore_film"``: the oil on the bore the cycle started from (``None``: a
+    dry bore, or another supply)."""
+    end_bore: Bore | None = None
+    """``oil.supply = "bore_film"``: the oil on the bore at the cycle's end."""
     jacobian: Array | None = None
     """``∂P/∂x`` at ``start`` (2×2, the rates held) from the steps' tangent, when the map
     tracks it (``numerics.jacobian = "tangent"``; for ``jfo`` with the start content's oil
@@ -70,7 +80,28 @@ class StepperCycle:
             return math.nan
         end = self.end_content[0]
         start = np.ones_like(end) if self.start_content is None else self.start_content[0]
-        return float(np.max(np.abs(end - start)))
+        return max(float(np.max(np.abs(end - start))), self.bore_periodicity)
+
+    @property
+    def bore_periodicity(self) -> float:
+        """``oil.supply = "bore_film"``: how far the oil on the bore is from repeating,
+        ``max |f_end − f_start|`` over the bore's cells and ``max |R_end − R_start|`` of the
+        ridges, both over the largest of their values at the end (a dry start counts as
+        zero; 0 for the other supplies)."""
+        if self.end_bore is None:
+            return 0.0
+        film, ridge = self.end_bore
+        f0, r0 = (
+            (np.zeros_like(film), np.zeros_like(ridge))
+            if self.start_bore is None
+            else self.start_bore
+        )
+        scale = max(float(np.max(np.abs(film))), 1e-300)
+        ridge_scale = max(float(np.max(np.abs(ridge))), 1e-300)
+        return max(
+            float(np.max(np.abs(film - f0))) / scale,
+            float(np.max(np.abs(ridge - r0))) / ridge_scale if np.any(ridge) else 0.0,
+        )
 
     @property
     def fast_periodicity(self) -> float:
@@ -114,7 +145,27 @@ def make_stepper(case: Case) -> _core.Stepper:
         "bore_profile": case.bore_profile(),
         "asperity": case.contact.asperity(),
     }
-    return _core.Stepper(**kwargs)
+    stepper = _core.Stepper(**kwargs)
+    if case.oil.supply == "bore_film":
+        set_dry_bore(stepper, case)
+    return stepper
+
+
+def bore_cells(case: Case) -> int:
+    """Cells of the bore film's grid: the band's axial spacing, ``L/(n_z − 1)``, over the
+    bore's length (so that refining the grid refines both)."""
+    dz = case.piston.length / (case.numerics.n_z - 1)
+    return max(1, round(case.bore.length / dz))
+
+
+def set_dry_bore(stepper: _core.Stepper, case: Case, bore: Bore | None = None) -> None:
+    """Give ``stepper`` the oil on the bore ``bore`` (``None``: a dry bore)."""
+    n = case.numerics.n_theta // 2 + 1
+    film = np.zeros((n, bore_cells(case))) if bore is None else bore[0]
+    ridge = None if bore is None else bore[1]
+    stepper.set_bore_film(
+        film, length=case.bore.length, crankcase=case.oil.crankcase_supply, ridge=ridge
+    )
 
 
 class CaseMap:
@@ -153,11 +204,26 @@ class CaseMap:
         got = self.stepper.content()
         return None if got is None else (np.array(got[0]), float(got[1]))
 
+    @property
+    def bore_film(self) -> bool:
+        """The ends are fed from the oil on the bore (``oil.supply = "bore_film"``)."""
+        return self.case.oil.supply == "bore_film"
+
+    def bore(self) -> Bore | None:
+        """The oil on the bore now (``None`` for the other supplies)."""
+        got = self.stepper.bore_film() if self.bore_film else None
+        return None if got is None else (np.array(got["film"]), np.array(got["ridge"]))
+
     def run(
-        self, state: State, steps: int | None = None, content: Content | None = None
+        self,
+        state: State,
+        steps: int | None = None,
+        content: Content | None = None,
+        bore: Bore | None = None,
     ) -> dict[str, Array]:
         """Set ``state`` (and for ``jfo`` the oil ``content`` at its positions; ``None``:
-        flooded) and run the first ``steps`` crank steps (default: the cycle)."""
+        flooded; with the bore film the oil on the bore ``bore``, ``None``: dry) and run the
+        first ``steps`` crank steps (default: the cycle)."""
         self._check_start(state)
         k = self.steps if steps is None else steps
         d = self.drive
@@ -167,6 +233,8 @@ class CaseMap:
                 self.stepper.reset_content()
             else:
                 self.stepper.set_content(content[0], content[1])
+        if self.bore_film:
+            set_dry_bore(self.stepper, self.case, bore)
         return self.stepper.run(
             crank_angle=self.phi[:k],
             dt=self.dt,
@@ -190,12 +258,13 @@ class CaseMap:
         cycle carries ``∂P/∂x`` at its start."""
         track = jacobian and self.tracking
         self.stepper.track_tangent(track)
-        content = None
+        content, bore = None, None
         if basis is not None:
             cycle, where = basis
             content = cycle.start_content if where == "start" else cycle.end_content
+            bore = cycle.start_bore if where == "start" else cycle.end_bore
         self.last_content_periodicity = math.nan
-        out = self.run(state, content=content)
+        out = self.run(state, content=content, bore=bore)
         tangent = self.stepper.tangent if track else None
         done = StepperCycle(
             start=state,
@@ -203,6 +272,8 @@ class CaseMap:
             series=out,
             start_content=content,
             end_content=self.content(),
+            start_bore=bore,
+            end_bore=self.bore(),
             jacobian=None if tangent is None else np.array(tangent)[:2, :2],
         )
         self.last_content_periodicity = done.content_periodicity

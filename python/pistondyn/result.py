@@ -224,6 +224,13 @@ class Summary:
     friction_share: float
     """``friction_power / indicated_power`` (-): what the piston–bore friction costs per
     unit of the gas's indicated power."""
+    oil_to_cylinder: float
+    """``oil.supply = "bore_film"``: the oil carried into the cylinder past the crown over
+    the cycle (m³ per cycle; nan for the other supplies), ``Σ cylinder_oil_flow Δt``."""
+    oil_from_crankcase: float
+    """``oil.supply = "bore_film"``: the net oil the crankcase supplies at the band's lower
+    end over the cycle (m³ per cycle; nan otherwise). Over a settled cycle it equals
+    :attr:`oil_to_cylinder` plus the change of the oil on the bore and in the gap."""
     cycles: int
     """Cycles simulated to settle (Jacobian probes included)."""
     multistable: bool | None = None
@@ -699,6 +706,11 @@ class Result:
     oil_volume: Array
     mass_residual: Array
     cavitation_violation: Array
+    supply_crown: Array
+    supply_lower: Array
+    bore_oil: Array
+    cylinder_oil_flow: Array
+    crankcase_oil_flow: Array
     cavitated_fraction: Array
     contact_force: Array
     contact_moment: Array
@@ -756,6 +768,7 @@ class Result:
         kinetic = np.nan_to_num(self.lateral_kinetic_energy, nan=0.0)
         j = int(np.argmax(kinetic))
         indicated = indicated_power(self)
+        step = 1.0 / (self.case.operating.speed * len(self.crank_angle))
         rho = film_density(self.case)
         self.summary = Summary(
             friction_power=float(np.mean(self.friction_power)),
@@ -787,6 +800,8 @@ class Result:
             friction_share=float(np.mean(self.friction_power)) / indicated
             if indicated > 0
             else math.nan,
+            oil_to_cylinder=float(np.sum(self.cylinder_oil_flow)) * step,
+            oil_from_crankcase=float(np.sum(self.crankcase_oil_flow)) * step,
             cycles=self.cycles,
             multistable=None if self.other_states is None else len(self.other_states) > 0,
             plausibility=plausibility(

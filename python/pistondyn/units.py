@@ -129,6 +129,11 @@ SUMMARY: tuple[Quantity, ...] = (
              "indicated_power_W", "indicated_power_W", digits=2),
     Quantity("friction_share", "friction power / indicated power", "-", "%", 100.0,
              "friction_share", "friction_share_pct", digits=2, optional=True),
+    Quantity("oil_to_cylinder", "oil carried into the cylinder per cycle", "m³", "mm³",
+             1e9, "oil_to_cylinder_m3", "oil_to_cylinder_mm3", digits=4, optional=True),
+    Quantity("oil_from_crankcase", "oil supplied by the crankcase per cycle", "m³", "mm³",
+             1e9, "oil_from_crankcase_m3", "oil_from_crankcase_mm3", digits=4,
+             optional=True),
 )  # fmt: skip
 """The summary figures in display order (:class:`pistondyn.Summary` has each ``name``)."""
 
