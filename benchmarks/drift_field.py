@@ -36,6 +36,8 @@ def cycle_map(changes: dict[str, object], model: str, threshold: str) -> CaseMap
         keep.pop("oil.crown_fraction", None)
         if threshold != "cavity_pressure":
             keep.pop("oil.cavity_pressure", None)
+    elif keep.get("oil.crown_fraction", 1.0) != 1.0:
+        fields["oil.supply"] = "fractions"
     return CaseMap(Case().replace({**keep, **fields}))
 
 

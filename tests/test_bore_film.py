@@ -87,3 +87,13 @@ def test_a_cycle_balances_the_oil_with_the_bore_the_cylinder_and_the_crankcase()
     out = cmap.drive.band_end < cmap.case.piston.length
     assert np.all(s["supply_lower"][out] == 1.0)
     assert c2.start_bore is not None and c2.end_bore is not None
+
+
+def test_every_bore_film_result_is_marked_doubtful() -> None:
+    # The film on the bore is signed (it may go negative): the model is experimental, and
+    # the plausibility check says so for every result with it, and only with it.
+    from pistondyn.result import plausibility
+
+    doubts = plausibility(3e-6, 0.1, oil_inflow=1e-9, oil_leakage=1e-9, bore_film=True)
+    assert len(doubts) == 1 and "bore_film" in doubts[0] and "experimental" in doubts[0]
+    assert plausibility(3e-6, 0.1, oil_inflow=1e-9, oil_leakage=1e-9) == ()

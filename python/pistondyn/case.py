@@ -535,8 +535,8 @@ class Oil(_Section):
         "flooded",
         "-",
         "the oil fed at the band's ends: 'flooded' (both ends full), 'fractions' "
-        "(oil.crown_fraction, oil.skirt_fraction) or 'bore_film' ('jfo': the oil the skirt "
-        "left on the bore, oil.crankcase_supply below the bore)",
+        "(oil.crown_fraction, oil.skirt_fraction) or 'bore_film' (experimental, 'jfo': the oil "
+        "the skirt left on the bore, oil.crankcase_supply below the bore)",
         one_of("flooded", "fractions", "bore_film"),
     )
     """``"bore_film"`` (docs/theory.md, "The oil supply from the bore"): the bore carries a
@@ -544,7 +544,10 @@ class Oil(_Section):
     the oil leaving the gap across it, an end that covers the bore takes the film in (fill
     fraction = (film swept + ridge) / (swept length × gap), capped at 1); the excess is
     pushed ahead of the edge as a ridge; what the crown pushes to its TDC reach goes into
-    the cylinder. Only with ``numerics.cavitation = "jfo"``."""
+    the cylinder. Only with ``numerics.cavitation = "jfo"``. Experimental: the film on the
+    bore is signed and goes negative where the cylinder's pressure draws more oil in at the
+    crown than the bore holds (docs/validation.md, "The oil supply from the bore"), so every
+    result with it carries a :class:`~pistondyn.PlausibilityWarning`."""
     crankcase_supply: float = spec(
         1.0,
         "-",
