@@ -47,21 +47,21 @@ def busy() -> dict[str, float]:
 
 
 def stepper(case: Any, **kw: object) -> Any:
-    """A kernel stepper for ``case``'s piston and oil on the 24×8 grid, the model options
-    ``kw`` passed as they are (``cavitation``, ``content_transport``, …)."""
+    """A kernel stepper for ``case``'s piston and oil on the 24×8 grid; ``kw`` are passed on
+    as they are and replace those defaults (``cavitation``, ``clearance``, ``n_z``, …)."""
     from pistondyn import _core
 
     p = case.piston
-    return _core.Stepper(
-        mass=p.mass,
-        inertia_pin=p.inertia,
-        radius=p.radius,
-        length=p.length,
-        pin_z=p.pin_z,
-        cg_z=p.cg,
-        clearance=p.clearance,
-        viscosity=case.oil.viscosity,
-        n_theta=24,
-        n_z=8,
-        **kw,  # type: ignore[arg-type]
-    )
+    args: dict[str, object] = {
+        "mass": p.mass,
+        "inertia_pin": p.inertia,
+        "radius": p.radius,
+        "length": p.length,
+        "pin_z": p.pin_z,
+        "cg_z": p.cg,
+        "clearance": p.clearance,
+        "viscosity": case.oil.viscosity,
+        "n_theta": 24,
+        "n_z": 8,
+    }
+    return _core.Stepper(**{**args, **kw})  # type: ignore[arg-type]

@@ -15,7 +15,8 @@ import pytest
 from scipy import integrate
 
 import pistondyn
-from pistondyn import Case, ContactError, Result, _core, plot, simulate
+from conftest import stepper as kernel_stepper
+from pistondyn import Case, ContactError, Result, plot, simulate
 
 COARSE = {"numerics.n_theta": 24, "numerics.n_z": 8}
 C = Case().piston.clearance
@@ -89,13 +90,8 @@ def kernel_contact_pressure(asperity: dict[str, float], gap: float) -> float:
     is ``−f_b tanh(U/U₀) p_c · 2πR L`` with ``tanh = 1`` in double precision; the film's
     lateral loads vanish by symmetry. ``gap`` is the clearance."""
     p = Case().piston
-    stepper = _core.Stepper(
-        mass=p.mass,
-        inertia_pin=p.inertia,
-        radius=p.radius,
-        length=p.length,
-        pin_z=p.pin_z,
-        cg_z=p.cg,
+    stepper = kernel_stepper(
+        Case(),
         clearance=gap,
         viscosity=5e-3,
         n_theta=8,
@@ -226,16 +222,11 @@ def test_a_parallel_piston_pressed_on_the_bore_rests_where_the_asperities_carry_
     p = Case().piston
     contact = Case().replace({**MATERIALS, **HU_FIT}).contact
     side = 40.0  # N toward +x (thrust side)
-    stepper = _core.Stepper(
-        mass=p.mass,
-        inertia_pin=p.inertia,
-        radius=p.radius,
-        length=p.length,
+    stepper = kernel_stepper(
+        Case(),
         pin_z=0.5 * p.length,
         cg_z=0.5 * p.length,
-        clearance=p.clearance,
         viscosity=5e-3,
-        n_theta=24,
         n_z=12,
         cavitation="none",
         asperity=contact.asperity(),

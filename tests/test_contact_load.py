@@ -14,7 +14,8 @@ import pytest
 from scipy import integrate, optimize
 
 import pistondyn
-from pistondyn import Case, Result, _core, simulate
+from conftest import stepper as kernel_stepper
+from pistondyn import Case, Result, simulate
 from pistondyn.cli import summary_dict
 
 SIGMA = 0.4e-6
@@ -49,13 +50,8 @@ def held_step(clearance: float, e: float, n_theta: int, model: str = "hu_fit") -
     band over its whole length: the contact loads are those of the held positions, where
     the gap is ``h(θ) = C − e cos θ`` on every axial station."""
     p = Case().piston
-    stepper = _core.Stepper(
-        mass=p.mass,
-        inertia_pin=p.inertia,
-        radius=p.radius,
-        length=p.length,
-        pin_z=p.pin_z,
-        cg_z=p.cg,
+    stepper = kernel_stepper(
+        Case(),
         clearance=clearance,
         viscosity=5e-3,
         n_theta=n_theta,
@@ -222,11 +218,8 @@ def test_a_pressed_parallel_piston_rests_where_the_quadrature_of_the_load_says(
         return float(value) * p.radius * p.length
 
     side = lateral(c - lam_target * SIGMA)
-    stepper = _core.Stepper(
-        mass=p.mass,
-        inertia_pin=p.inertia,
-        radius=p.radius,
-        length=p.length,
+    stepper = kernel_stepper(
+        Case(),
         pin_z=0.5 * p.length,
         cg_z=0.5 * p.length,
         clearance=c,

@@ -1430,25 +1430,19 @@ class Case:
                     f"must be <= the lowest boundary pressure of the film, {where} = {lowest} "
                     "(the oil cannot cavitate above the pressure it is fed at)",
                 )
-        if o.crown_fraction != 1.0 and n.cavitation != "jfo":
-            raise CaseError(
-                "oil.crown_fraction",
-                o.crown_fraction,
-                "a starved crown (< 1) needs the mass-conserving film, numerics.cavitation = "
-                f"'jfo' (it is {n.cavitation!r})",
-            )
-        if o.skirt_fraction != 1.0 and n.cavitation != "jfo":
-            raise CaseError(
-                "oil.skirt_fraction",
-                o.skirt_fraction,
-                "a starved skirt end (< 1) needs the mass-conserving film, "
-                f"numerics.cavitation = 'jfo' (it is {n.cavitation!r})",
-            )
-        for name in ("crown_fraction", "skirt_fraction"):
-            if getattr(o, name) != 1.0 and o.supply != "fractions":
+        for name, end in (("crown_fraction", "crown"), ("skirt_fraction", "skirt end")):
+            fraction = getattr(o, name)
+            if fraction != 1.0 and n.cavitation != "jfo":
                 raise CaseError(
                     f"oil.{name}",
-                    getattr(o, name),
+                    fraction,
+                    f"a starved {end} (< 1) needs the mass-conserving film, "
+                    f"numerics.cavitation = 'jfo' (it is {n.cavitation!r})",
+                )
+            if fraction != 1.0 and o.supply != "fractions":
+                raise CaseError(
+                    f"oil.{name}",
+                    fraction,
                     f"a fraction other than 1 needs oil.supply = 'fractions' (it is {o.supply!r})",
                 )
         if o.supply == "bore_film" and n.cavitation != "jfo":

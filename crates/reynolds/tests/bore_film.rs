@@ -3,22 +3,13 @@
 //! the crankcase, step by step.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
 use reynolds::{BoreFilm, Cavitation, Grid, PistonParams, StepInput, StepOutput, Stepper};
 
 const P: f64 = 1.148e5;
 
-fn piston() -> PistonParams {
-    PistonParams {
-        mass: 0.043,
-        inertia_pin: 3.93e-6,
-        radius: 11.5e-3,
-        length: 22e-3,
-        pin_z: 11e-3,
-        cg_z: 11e-3,
-        clearance: 4e-6,
-        viscosity: 5e-3,
-    }
-}
+use common::piston;
 
 /// Bore cells of 2⁻¹⁰ m (exact in binary, so steps of one cell sweep whole cells).
 const DX: f64 = 1.0 / 1024.0;

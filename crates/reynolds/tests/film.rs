@@ -1,6 +1,8 @@
 //! Film kernel against closed-form solutions, conservation laws and grid-convergence orders.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
 use reynolds::{Cavitation, Error, FilmInput, FilmSolver, Grid, Method, SorOptions};
 use std::f64::consts::PI;
 
@@ -759,7 +761,7 @@ fn jfo_with_sor_is_refused_at_construction() {
 /// solver and in the stepper alike; the stepper builds no other factorisation for it.
 #[test]
 fn jfo_reports_its_band_lu_and_refuses_an_ignored_solver() {
-    use reynolds::{Model, PistonParams, Stepper};
+    use reynolds::{Model, Stepper};
     let g = Grid::new(24, 8).unwrap();
     for m in [Method::Auto, Method::Banded] {
         let s = FilmSolver::new(g, Cavitation::Jfo, m).unwrap();
@@ -770,16 +772,7 @@ fn jfo_reports_its_band_lu_and_refuses_an_ignored_solver() {
         matches!(err, Error::InvalidInput { name: "solver", .. }),
         "{err}"
     );
-    let p = PistonParams {
-        mass: 0.043,
-        inertia_pin: 3.93e-6,
-        radius: 11.5e-3,
-        length: 22e-3,
-        pin_z: 11e-3,
-        cg_z: 11e-3,
-        clearance: 4e-6,
-        viscosity: 5e-3,
-    };
+    let p = common::piston();
     let model = Model::new(Cavitation::Jfo);
     let s = Stepper::with_model(p, g, model.clone(), Method::Auto).unwrap();
     assert_eq!(s.method(), Method::Banded);

@@ -3,6 +3,8 @@
 //! solution; conservation to round-off.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
 use reynolds::cavitation::jfo::Jfo;
 use reynolds::solve::never;
 use reynolds::{Cavitation, FilmInput, FilmSolver, Grid, Method, Profile};
@@ -884,21 +886,10 @@ mod tangent {
     //! semismooth Newton point, carried through the content remap) against central
     //! differences of the same runs, the start content's fractions held: a consistency
     //! check of the derivation, not of the physics.
-    use reynolds::{Cavitation, Grid, PistonParams, Profile, State, StepInput, Stepper};
+    use reynolds::{Cavitation, Grid, Profile, State, StepInput, Stepper};
     use std::sync::Arc;
 
-    fn piston() -> PistonParams {
-        PistonParams {
-            mass: 0.043,
-            inertia_pin: 3.93e-6,
-            radius: 11.5e-3,
-            length: 22e-3,
-            pin_z: 11e-3,
-            cg_z: 11e-3,
-            clearance: 4e-6,
-            viscosity: 5e-3,
-        }
-    }
+    use crate::common::piston;
 
     /// Steps of a suction stroke (the crown at the suction pressure, a quarter of the film
     /// cavitated) whose band grows then shrinks (the remap moves oil across the lower end
@@ -1134,17 +1125,23 @@ mod tangent {
         }
     }
 
+    /// The straight skirt for `h = 0`, else a barrel of height `h` (m) on the 22 mm skirt,
+    /// cresting at mid-length.
+    fn straight_or_barrel(h: f64) -> Profile {
+        if h == 0.0 {
+            Profile::default()
+        } else {
+            barrel(h, 22e-3)
+        }
+    }
+
     #[test]
     fn one_jfo_step_tangent_matches_central_differences() {
         for (nt, nz) in [(24, 8), (48, 16)] {
             for h in [0.0, 1e-6] {
                 let case = Case {
                     grid: Grid::new(nt, nz).unwrap(),
-                    profile: if h == 0.0 {
-                        Profile::default()
-                    } else {
-                        barrel(h, 22e-3)
-                    },
+                    profile: straight_or_barrel(h),
                     warm: inputs(12),
                     run: inputs(13)[12..].to_vec(),
                 };
@@ -1161,11 +1158,7 @@ mod tangent {
                 let all = inputs(60);
                 let case = Case {
                     grid: Grid::new(nt, nz).unwrap(),
-                    profile: if h == 0.0 {
-                        Profile::default()
-                    } else {
-                        barrel(h, 22e-3)
-                    },
+                    profile: straight_or_barrel(h),
                     warm: all[..10].to_vec(),
                     run: all[10..].to_vec(),
                 };

@@ -1,23 +1,14 @@
 //! The stepper against the film kernel's squeeze damping and its own load integrals.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
 use reynolds::{
     Cavitation, Error, FilmInput, FilmSolver, Grid, Method, Model, PistonParams, Profile, State,
     StepInput, StepOutput, Stepper,
 };
 
-fn piston() -> PistonParams {
-    PistonParams {
-        mass: 0.043,
-        inertia_pin: 3.93e-6,
-        radius: 11.5e-3,
-        length: 22e-3,
-        pin_z: 11e-3,
-        cg_z: 11e-3,
-        clearance: 4e-6,
-        viscosity: 5e-3,
-    }
-}
+use common::piston;
 
 fn still(tan_beta: f64, axial_force: f64) -> StepInput {
     StepInput {
