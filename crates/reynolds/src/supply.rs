@@ -5,7 +5,9 @@
 //!
 //! An end's fill is read per column `i` of the half ring (`EndFill::fraction`), so a fill
 //! that varies around the ring and from step to step (the oil left on the bore) is one
-//! more variant of `EndFill`, read by the same calls.
+//! more variant of `EndFill`, read by the same calls. An end fed from the bore also caps
+//! what the gap may take in across it over the step (`EndFill::available`): the oil that
+//! is there, so a pressure-driven inflow cannot draw oil the bore does not hold.
 
 use crate::error::{invalid, Result};
 use std::sync::Arc;
@@ -18,9 +20,13 @@ pub enum EndFill {
     Flooded,
     /// A fill fraction `θ` in `[0, 1]` of the gap, the same around the ring.
     Fraction(f64),
-    /// A fill fraction per half-ring column, in `[0, 1]`, set for one step (the oil on the
-    /// bore, `dynamics::bore_film`).
-    Columns(Arc<[f64]>),
+    /// The oil on the bore for one step (`dynamics::bore_film`): a fill fraction per
+    /// half-ring column in `[0, 1]` and the most oil each column may take in across the
+    /// end over the step (m³, `>= 0`, the column's share of the full ring).
+    Bore {
+        fill: Arc<[f64]>,
+        available: Arc<[f64]>,
+    },
 }
 
 impl EndFill {
@@ -39,15 +45,30 @@ impl EndFill {
         match *self {
             Self::Flooded => 1.0,
             Self::Fraction(f) => f,
-            Self::Columns(ref c) => c[i],
+            Self::Bore { ref fill, .. } => fill[i],
         }
+    }
+
+    /// The most oil (m³) half-ring column `i` may take in across the end over a step:
+    /// infinite but for an end fed from the bore.
+    #[inline]
+    pub fn available(&self, i: usize) -> f64 {
+        match *self {
+            Self::Bore { ref available, .. } => available[i],
+            _ => f64::INFINITY,
+        }
+    }
+
+    /// Whether the inflow across the end is capped (`available`).
+    pub fn is_capped(&self) -> bool {
+        matches!(self, Self::Bore { .. })
     }
 
     pub fn is_flooded(&self) -> bool {
         match *self {
             Self::Flooded => true,
             Self::Fraction(f) => f == 1.0,
-            Self::Columns(ref c) => c.iter().all(|&f| f == 1.0),
+            Self::Bore { .. } => false,
         }
     }
 
@@ -56,10 +77,15 @@ impl EndFill {
         let bad = |f: f64| !(f.is_finite() && (0.0..=1.0).contains(&f));
         match self {
             Self::Fraction(f) if bad(*f) => Err(invalid(name, *f, "must lie in [0, 1]")),
-            Self::Columns(c) => match c.iter().find(|&&f| bad(f)) {
-                Some(&f) => Err(invalid(name, f, "must lie in [0, 1]")),
-                None => Ok(()),
-            },
+            Self::Bore { fill, available } => {
+                if let Some(&f) = fill.iter().find(|&&f| bad(f)) {
+                    return Err(invalid(name, f, "must lie in [0, 1]"));
+                }
+                match available.iter().find(|&&a| !(a.is_finite() && a >= 0.0)) {
+                    Some(&a) => Err(invalid(name, a, "available oil must be finite and >= 0")),
+                    None => Ok(()),
+                }
+            }
             _ => Ok(()),
         }
     }

@@ -248,3 +248,80 @@ fn a_bore_film_needs_the_mass_conserving_film_and_a_displacement() {
         .set_bore_film(Some(b))
         .is_err());
 }
+
+/// `stroke` with the crown at `p_top` over the crankcase's `P`: the gas pressure drives oil
+/// in across the crown (no side load: the piston stays centred).
+fn pressed(x0: f64, u: f64, n: usize, p_top: f64) -> Vec<StepInput> {
+    stroke(x0, u, n)
+        .into_iter()
+        .map(|s| StepInput { p_top, ..s })
+        .collect()
+}
+
+#[test]
+fn gas_pressure_draws_no_more_oil_across_the_crown_than_the_bore_holds() {
+    // The crown at 10 bar over 1.15 bar below, creeping at 1 cm/s, would drive a
+    // pressure inflow across the first cell far above the Couette flux of the oil ahead;
+    // the bore ahead holds f₀ = C/8 per unit area, so the leading crown takes in exactly
+    // what it sweeps, f₀ Δx·2πR per step (closed form), its ridge stays empty, and nothing
+    // reaches the cylinder. A dry bore gives nothing.
+    let g = Grid::new(24, 8).unwrap();
+    let (n, cells) = (12, 64);
+    let c = piston().clearance;
+    let ring = 2.0 * std::f64::consts::PI * piston().radius;
+    for f0 in [0.125 * c, 0.0] {
+        let mut s = stepper(g, bore(g, cells, f0));
+        let mut steps = pressed(n as f64 * DX, -0.01, 1, P);
+        steps[0].sliding_speed = 0.0;
+        steps[0].displacement = Some(n as f64 * DX);
+        steps.extend(pressed(n as f64 * DX, -0.01, n, 1e6));
+        let out: Vec<StepOutput> = s.run(&steps).unwrap();
+        let expect = f0 * DX * ring;
+        for (k, (o, st)) in out.iter().zip(&steps).enumerate().skip(1) {
+            let taken = o.inflow * st.dt;
+            // Achieved ~1e-16 of the swept oil; round-off margin.
+            assert!(
+                (taken - expect).abs() <= 1e-12 * f0.max(c) * DX * ring,
+                "f0 {f0:e}, step {k}: took {taken:e}, bore held {expect:e}"
+            );
+        }
+        let b = s.bore_film().unwrap();
+        assert!(
+            b.to_cylinder.abs() < 1e-12 * c * DX * ring,
+            "{}",
+            b.to_cylinder
+        );
+        assert!(b.ridge[0].iter().all(|&r| r.abs() < 1e-12 * c * DX * ring));
+    }
+}
+
+#[test]
+fn a_trailing_crown_under_gas_pressure_never_leaves_the_bore_overdrawn() {
+    // Creeping toward the crankcase with the crown at 10 bar: the gas would push oil in across
+    // the trailing crown, but the bore outside it holds only what the crown left there.
+    // The film on the bore stays >= 0 (a signed film went negative before the cap) and the
+    // oil balance closes step by step.
+    let g = Grid::new(24, 8).unwrap();
+    let cells = 64;
+    let c = piston().clearance;
+    let mut b = bore(g, cells, 0.0);
+    for i in 0..g.n_half() {
+        b.film[i * cells + 22..(i + 1) * cells].fill(c);
+    }
+    let mut s = stepper(g, b);
+    let steps = pressed(0.0, 0.01, 16, 1e6);
+    let out = s.run(&steps).unwrap();
+    let b = s.bore_film().unwrap();
+    let ring = 2.0 * std::f64::consts::PI * piston().radius;
+    let low = b.film.iter().copied().fold(f64::INFINITY, f64::min);
+    // Round-off margin on a film of order C.
+    assert!(low >= -1e-12 * c, "bore film {low:e}");
+    // Gap + bore + ridges is constant (no cylinder or crankcase exchange here).
+    let v0 =
+        ring * c * piston().length * 6.0 / 7.0 + bore(g, cells, 0.0).volume(g, piston().radius);
+    let first = out[0].oil_volume + out[0].bore_oil;
+    for o in &out {
+        let total = o.oil_volume + o.bore_oil;
+        assert!((total - first).abs() < 1e-12 * v0, "{total:e} vs {first:e}");
+    }
+}

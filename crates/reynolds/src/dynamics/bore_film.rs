@@ -14,6 +14,10 @@
 //!   with the fill fraction `θ = min(1, (swept film + ridge)/(swept length × gap))`, and
 //!   what the gap takes in across that end is taken from the ridge. The excess stays ahead
 //!   of the edge and moves with it (a ridge pushed ahead, not left on the bore);
+//! - what the gap takes in across an end over a step is capped by the oil there
+//!   (`EndFill::available`): a leading end's swept film and ridge; a trailing end's ridge
+//!   and the film on the strip just outside its edge, as long as the step's travel (a
+//!   pressure-driven inflow draws the oil the end last left there, never more);
 //! - when an end reverses, its ridge is left on the bore where it turned; the crown
 //!   reverses at TDC, the bore's head end: its ridge goes into the cylinder there
 //!   (`to_cylinder`);
@@ -171,6 +175,33 @@ impl BoreFilm {
         got
     }
 
+    /// A trailing end's exchange `ex` (m³, `> 0` into the gap) of column `i`: an inflow is
+    /// taken from `ridge`, then from the film on `strip` in proportion (what `plan` capped
+    /// it by); returns what is left to put on the bore (the outflow, or an inflow the strip
+    /// could not cover: round-off under the cap).
+    fn draw(&mut self, i: usize, ridge: &mut f64, ex: f64, strip: (f64, f64), w: f64) -> f64 {
+        if ex <= 0.0 {
+            return ex;
+        }
+        let from_ridge = ex.min(*ridge);
+        *ridge -= from_ridge;
+        let mut rest = ex - from_ridge;
+        let (a, b) = strip;
+        let there = self.peek(i, a, b, w);
+        if rest > 0.0 && there > 0.0 {
+            let share = (rest / there).min(1.0);
+            let dx = self.dx();
+            let parts: Vec<(usize, f64)> = self.overlaps(a, b).collect();
+            for (k, o) in parts {
+                let f = &mut self.film[i * self.cells + k];
+                let got = *f * (o / dx) * share;
+                *f -= got;
+                rest -= got * w * dx;
+            }
+        }
+        rest
+    }
+
     /// Spreads `vol` (m³) evenly over strip `[a, b]` of column `i` (into the cell at `a`
     /// when the strip is empty).
     fn deposit(&mut self, i: usize, a: f64, b: f64, vol: f64, w: f64) {
@@ -221,24 +252,30 @@ impl BoreFilm {
                 avail / (swept * h)
             }
         };
-        let mut crown_fill = vec![1.0; g.n_half()];
-        let mut lower_fill = vec![1.0; g.n_half()];
-        for i in 0..g.n_half() {
+        let n = g.n_half();
+        let (mut crown_fill, mut crown_avail) = (vec![1.0; n], vec![0.0; n]);
+        let (mut lower_fill, mut lower_avail) = (vec![1.0; n], vec![0.0; n]);
+        let (b0, b1) = (x0 + band.0, x1 + band.1);
+        for i in 0..n {
             let w = arc(g, film.radius, i);
             let h = |z: f64| film.film_cos(st.cos[i], st.cos2[i], z);
+            // The strip the end passes over in the step: covered when leading, the same
+            // length outside its edge when trailing.
+            crown_avail[i] = self.ridge[0][i] + self.peek(i, x1.min(2.0 * x0 - x1), x0, w);
             if x1 < x0 {
                 // The crown leads (toward the head end): it covers [x1, x0].
-                let avail = self.peek(i, x1, x0, w) + self.ridge[0][i];
-                crown_fill[i] = fill(avail, (x0 - x1) * w, h(0.0));
+                crown_fill[i] = fill(crown_avail[i], (x0 - x1) * w, h(0.0));
             }
-            let (b0, b1) = (x0 + band.0, x1 + band.1);
+            lower_avail[i] = self.ridge[1][i] + self.peek(i, b0, b1.max(2.0 * b0 - b1), w);
             if inside(band.0) && inside(band.1) && b1 > b0 {
-                let avail = self.peek(i, b0, b1, w) + self.ridge[1][i];
-                lower_fill[i] = fill(avail, (b1 - b0) * w, h(film.band_end));
+                lower_fill[i] = fill(lower_avail[i], (b1 - b0) * w, h(film.band_end));
             }
         }
         let lower = if inside(band.0) && inside(band.1) {
-            EndFill::Columns(Arc::from(lower_fill))
+            EndFill::Bore {
+                fill: Arc::from(lower_fill),
+                available: Arc::from(lower_avail),
+            }
         } else {
             // The band's lower end is (or was) the bore's edge: the crankcase's splash.
             EndFill::from_fraction(self.crankcase)
@@ -248,7 +285,10 @@ impl BoreFilm {
             band,
             piston: l,
             supply: EndSupply {
-                crown: EndFill::Columns(Arc::from(crown_fill)),
+                crown: EndFill::Bore {
+                    fill: Arc::from(crown_fill),
+                    available: Arc::from(crown_avail),
+                },
                 skirt: lower,
             },
         }
@@ -276,13 +316,16 @@ impl BoreFilm {
                     self.ridge[0][i] = 0.0;
                 }
             } else {
-                let ridge = std::mem::take(&mut self.ridge[0][i]);
+                // Trailing: an inflow comes from the ridge, then from the strip outside
+                // the edge (`plan`'s cap); an outflow stays on the bore uncovered.
+                let mut ridge = std::mem::take(&mut self.ridge[0][i]);
+                let rest = self.draw(i, &mut ridge, ex.crown[i], (2.0 * x0 - x1, x0), w);
                 if at_head(x0) {
                     self.to_cylinder += ridge;
                 } else {
                     self.deposit(i, x0, x0, ridge, w);
                 }
-                self.deposit(i, x0, x1, -ex.crown[i], w);
+                self.deposit(i, x0, x1, -rest, w);
             }
             // The band's lower end.
             if !inside(plan.band.1) {
@@ -307,9 +350,10 @@ impl BoreFilm {
                     self.ridge[1][i] = 0.0;
                 }
             } else {
-                let ridge = std::mem::take(&mut self.ridge[1][i]);
+                let mut ridge = std::mem::take(&mut self.ridge[1][i]);
+                let rest = self.draw(i, &mut ridge, ex.lower[i], (b0, 2.0 * b0 - b1), w);
                 self.deposit(i, b0, b0, ridge, w);
-                self.deposit(i, b1, b0, -ex.lower[i], w);
+                self.deposit(i, b1, b0, -rest, w);
             }
         }
     }

@@ -535,7 +535,9 @@ impl Problem<'_> {
     /// `e_w` (`w = 0` crown, `1` skirt bottom) at fixed `(P, r, v)`, exact: the stencil's
     /// `h³` coefficients (`Stencil::position_sensitivities`), the Couette flux `h̄ θ` with
     /// `θ = 1 − r/h`, the storage `h^{n+1}`, the Poiseuille friction
-    /// (`LoadWeights::position_derivative`) and the Couette shear `−θ μU/h`.
+    /// (`LoadWeights::position_derivative`) and the Couette shear `−θ μU/h`. An end whose
+    /// inflow is capped (the bore film's supply) is not derived: the stepper derives no
+    /// tangent with it (the settling probes).
     pub fn d_positions(&self, pair: &Pair) -> [PositionDerivative; 2] {
         let g = self.grid();
         let (m, nz) = (g.n_half(), g.n_z);

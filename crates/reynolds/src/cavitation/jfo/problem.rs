@@ -48,6 +48,13 @@ pub struct Problem<'a> {
     /// `shear(i, face)` per axial face (`i·(n_z−1) + face`), made once: the loads are
     /// evaluated at every Newton iteration.
     shear_faces: Vec<(f64, f64)>,
+    /// The most the gap may take in across the crown's and the lower end's face per column
+    /// (`EndFill::available` over the step, in the flux units of the cell balances; infinite
+    /// but for an end fed from the bore).
+    cap: [Vec<f64>; 2],
+    /// Per column, whether the last residual's inflow met the cap at each end (then the
+    /// end face carries the cap, a constant, and its derivatives leave the Jacobian).
+    capped: std::cell::RefCell<Vec<[bool; 2]>>,
 }
 
 impl<'a> Problem<'a> {
@@ -81,6 +88,17 @@ impl<'a> Problem<'a> {
             .max(wedge)
             .max(1e-2 * input.p_top.max(input.p_bottom))
             .max(1.0);
+        // Flux units of the balances: `flows` is `C³/(6μ)` times them, per column (m³/s).
+        let kappa = c.powi(3) / (6.0 * mu);
+        let cap_of = |end: &crate::supply::EndFill| -> Vec<f64> {
+            (0..m)
+                .map(|i| match dt {
+                    Some(dt) if end.is_capped() => end.available(i) / (dt * kappa),
+                    _ => f64::INFINITY,
+                })
+                .collect()
+        };
+        let cap = [cap_of(&supply.crown), cap_of(&supply.skirt)];
         Self {
             st,
             input,
@@ -97,6 +115,8 @@ impl<'a> Problem<'a> {
             transport: Transport::Upwind,
             lin: Default::default(),
             shear_faces: Vec::new(),
+            cap,
+            capped: Default::default(),
         }
         .with_shear_faces()
     }
@@ -243,6 +263,8 @@ impl<'a> Problem<'a> {
         let h_new = self.gap_after(v);
         self.linearize(pair);
         let mut out = vec![0.0; g.n_unknowns()];
+        let mut capped = self.capped.borrow_mut();
+        capped.resize(m, [false; 2]);
         for i in 0..m {
             for j in 1..nz - 1 {
                 let k = g.node(i, j);
@@ -253,8 +275,53 @@ impl<'a> Problem<'a> {
                 x += self.ct[i] * (h_new[k] - pair.r[k] - self.m_old[k]);
                 out[g.unknown(i, j)] = x;
             }
+            // A capped end carries at most its cap inward: row 1 holds `−F_0`, row n_z − 2
+            // holds `+F_b`; the excess over the cap is taken back.
+            let (f0, fb) = (
+                self.face_flux(&p, pair, i, 0),
+                self.face_flux(&p, pair, i, nz - 2),
+            );
+            let (c0, cb) = (self.cap[0][i], self.cap[1][i]);
+            capped[i] = [f0 > c0, -fb > cb];
+            if capped[i][0] {
+                out[g.unknown(i, 1)] += f0 - c0;
+            }
+            if capped[i][1] {
+                out[g.unknown(i, nz - 2)] += -cb - fb;
+            }
         }
         out
+    }
+
+    /// The flux of axial face `face + ½` of column `i` (`+z`, the balances' units) at the
+    /// node pressures `p`, uncapped.
+    #[inline]
+    fn face_flux(&self, p: &[f64], pair: &Pair, i: usize, face: usize) -> f64 {
+        let g = self.grid();
+        let (lo, hi) = (g.node(i, face), g.node(i, face + 1));
+        self.st.a_north(i, face) * (p[lo] - p[hi])
+            - self.cu[i] * self.hf[i * (g.n_z - 1) + face] * self.face_theta(pair, i, face)
+    }
+
+    /// The end faces' fluxes of column `i` (`+z`, the balances' units), each inflow capped
+    /// by its end's available oil.
+    fn end_fluxes(&self, p: &[f64], pair: &Pair, i: usize) -> (f64, f64) {
+        let nz = self.grid().n_z;
+        let f0 = self.face_flux(p, pair, i, 0).min(self.cap[0][i]);
+        let fb = self.face_flux(p, pair, i, nz - 2).max(-self.cap[1][i]);
+        (f0, fb)
+    }
+
+    /// Whether face `face`'s entries in balance row `row` of column `i` are cut: a capped
+    /// end face carries a constant inflow.
+    #[inline]
+    fn cut(&self, i: usize, face: usize, row: usize) -> bool {
+        let nz = self.grid().n_z;
+        let capped = self.capped.borrow();
+        let Some(c) = capped.get(i) else {
+            return false;
+        };
+        (c[0] && face == 0 && row == 1) || (c[1] && face == nz - 2 && row == nz - 2)
     }
 
     /// Row scale of the balance for the convergence test.
@@ -269,6 +336,13 @@ impl<'a> Problem<'a> {
         let st = self.st;
         let s = self.p_ref;
         add(g.unknown(i, j), st.diagonal(i, j) * s);
+        // A capped end face's conductance leaves the diagonal.
+        if self.cut(i, 0, j) {
+            add(g.unknown(i, j), -st.a_north(i, 0) * s);
+        }
+        if nz > 2 && self.cut(i, nz - 2, j) {
+            add(g.unknown(i, j), -st.a_north(i, nz - 2) * s);
+        }
         if i + 1 < m {
             add(g.unknown(i + 1, j), -st.a_east(i, j) * s);
         }
@@ -302,10 +376,10 @@ impl<'a> Problem<'a> {
             }
             let dtheta = -1.0 / self.h[k];
             let c = self.cu[i] * self.hf[i * (nz - 1) + face] * dtheta * s;
-            if self.is_interior(face) {
+            if self.is_interior(face) && !self.cut(i, face, face) {
                 add(g.unknown(i, face), -c);
             }
-            if self.is_interior(face + 1) {
+            if self.is_interior(face + 1) && !self.cut(i, face, face + 1) {
                 add(g.unknown(i, face + 1), c);
             }
         }
@@ -322,7 +396,8 @@ impl<'a> Problem<'a> {
         for (face, dtheta) in self.limited_faces(i, j) {
             let c = self.cu[i] * self.hf[i * (nz - 1) + face] * dtheta;
             for (row, x) in [(face, -c), (face + 1, c)] {
-                if self.is_interior(row) && (reach2 || row.abs_diff(j) < 2) {
+                let near = reach2 || row.abs_diff(j) < 2;
+                if self.is_interior(row) && near && !self.cut(i, face, row) {
                     add(g.unknown(i, row), x);
                 }
             }
@@ -422,18 +497,13 @@ impl<'a> Problem<'a> {
     /// to the piston): the very fluxes of the cell balances.
     pub fn flows(&self, pair: &Pair) -> (f64, f64) {
         let g = self.grid();
-        let nz = g.n_z;
         let p = self.pressure(pair);
         let kappa = self.input.clearance.powi(3) / (6.0 * self.input.viscosity);
         let (mut top, mut bottom) = (0.0, 0.0);
         for i in 0..g.n_half() {
-            let flux = |face: usize| {
-                let (lo, hi) = (g.node(i, face), g.node(i, face + 1));
-                self.st.a_north(i, face) * (p[lo] - p[hi])
-                    - self.cu[i] * self.hf[i * (nz - 1) + face] * self.face_theta(pair, i, face)
-            };
-            top += flux(0);
-            bottom += flux(nz - 2);
+            let (a, b) = self.end_fluxes(&p, pair, i);
+            top += a;
+            bottom += b;
         }
         (kappa * top, kappa * bottom)
     }
@@ -442,17 +512,12 @@ impl<'a> Problem<'a> {
     /// interior faces' fluxes of column `i` (the oil film on the bore needs them per column).
     pub fn column_flows(&self, pair: &Pair) -> Vec<(f64, f64)> {
         let g = self.grid();
-        let nz = g.n_z;
         let p = self.pressure(pair);
         let kappa = self.input.clearance.powi(3) / (6.0 * self.input.viscosity);
         (0..g.n_half())
             .map(|i| {
-                let flux = |face: usize| {
-                    let (lo, hi) = (g.node(i, face), g.node(i, face + 1));
-                    self.st.a_north(i, face) * (p[lo] - p[hi])
-                        - self.cu[i] * self.hf[i * (nz - 1) + face] * self.face_theta(pair, i, face)
-                };
-                (kappa * flux(0), kappa * flux(nz - 2))
+                let (a, b) = self.end_fluxes(&p, pair, i);
+                (kappa * a, kappa * b)
             })
             .collect()
     }
