@@ -89,11 +89,21 @@ def test_a_cycle_balances_the_oil_with_the_bore_the_cylinder_and_the_crankcase()
     assert c2.start_bore is not None and c2.end_bore is not None
 
 
-def test_every_bore_film_result_is_marked_doubtful() -> None:
-    # The film on the bore is signed (it may go negative): the model is experimental, and
-    # the plausibility check says so for every result with it, and only with it.
-    from pistondyn.result import plausibility
+def test_the_film_on_the_bore_never_goes_negative_under_the_cylinders_pressure() -> None:
+    # The default compressor's cylinder pressure drives oil in across the crown; the gap
+    # may take in only the oil on the bore (the kernel's cap), so the film on the bore and
+    # the ridges stay >= 0 (before the cap the film went negative within the first cycle:
+    # a leakage of -17 cm³/h), and nothing comes out of the cylinder.
+    from pistondyn.cycle_map import CaseMap
 
-    doubts = plausibility(3e-6, 0.1, oil_inflow=1e-9, oil_leakage=1e-9, bore_film=True)
-    assert len(doubts) == 1 and "bore_film" in doubts[0] and "experimental" in doubts[0]
-    assert plausibility(3e-6, 0.1, oil_inflow=1e-9, oil_leakage=1e-9) == ()
+    cmap = CaseMap(_bore_case())
+    c1 = cmap((0.0, 0.0, 0.0, 0.0))
+    c2 = cmap(c1.end, (c1, "end"))
+    clearance = cmap.case.piston.clearance
+    for cyc in (c1, c2):
+        assert cyc.end_bore is not None
+        film, ridge = cyc.end_bore
+        # Round-off margin on films of order C.
+        assert float(np.min(film)) >= -1e-12 * clearance
+        assert float(np.min(ridge)) >= -1e-12 * clearance * cmap.case.piston.length**2
+        assert float(np.min(cyc.series["cylinder_oil_flow"])) >= 0.0

@@ -59,7 +59,6 @@ def plausibility(
     boundary_share: float = math.nan,
     oil_inflow: float = math.nan,
     oil_leakage: float = math.nan,
-    bore_film: bool = False,
 ) -> tuple[str, ...]:
     """Why a cycle with these figures is physically doubtful (empty when it is not).
 
@@ -71,9 +70,7 @@ def plausibility(
     over C above :data:`MAX_PLAUSIBLE_ECCENTRICITY`) always is (its skirt would deform); the
     cycle means ``oil_inflow`` and ``oil_leakage`` (m³/s) that differ by more than
     :data:`MAX_OIL_IMBALANCE` of the larger one are an oil balance that does not close.
-    ``bore_film`` (``oil.supply = "bore_film"``) is always doubtful: that model's film on
-    the bore is signed (docs/theory.md, "The oil supply from the bore"), so its supply and
-    leakage are not yet physical. Undefined (nan) figures are not judged."""
+    Undefined (nan) figures are not judged."""
     doubts = []
     if min_film < MIN_PLAUSIBLE_FILM and not asperities:
         doubts.append(
@@ -106,13 +103,6 @@ def plausibility(
             f"{units.OIL_LEAKAGE.format(oil_leakage)} (they differ by "
             f"{abs(oil_inflow - oil_leakage) / scale:.0%} of the larger, above "
             f"{MAX_OIL_IMBALANCE:.0%}): the cavitation model loses or creates oil"
-        )
-    if bore_film:
-        doubts.append(
-            "oil.supply = 'bore_film' is experimental: the oil film it keeps on the bore may go "
-            "negative (where the cylinder's pressure draws more oil in at the crown than the "
-            "bore holds), so its supply fractions, leakage and oil carried into the cylinder "
-            "are not yet physical"
         )
     return tuple(doubts)
 
@@ -825,7 +815,6 @@ class Result:
                 else math.nan,
                 oil_inflow=q_in,
                 oil_leakage=q_out,
-                bore_film=self.case.oil.supply == "bore_film",
             ),
             contact_ranges=_ranges(self.crank_angle, contact),
             grid_check=""
