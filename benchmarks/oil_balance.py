@@ -13,9 +13,11 @@ reliefs, a fixed band (``bore.length = 0.05``: the skirt never leaves the bore) 
 barrel; per case the largest per-step oil-balance residual over the flow amplitude
 (``Summary.mass_residual_ratio``) and the settled cycle's mean crown inflow and leakage.
 ``bore_film``: the default case with ``numerics.cavitation = "jfo"``, ``oil.supply =
-"bore_film"``, 24×8, at most 60 cycles from the centre, for ``oil.crankcase_supply`` 1, 0.5,
-0.2 (``--crankcase`` to choose): verdict, power, leakage, minimum film, largest e/C, the oil
-carried into the cylinder and supplied by the crankcase over the last cycle.
+"bore_film"``, from the centre, for each grid (``--grid``, 24x8), ``oil.crankcase_supply``
+(``--crankcase``, 1, 0.5, 0.2) and start film on the bore (``--wet``, in C; 0, dry), at most
+``--cycles`` (2000): verdict, power, leakage, minimum film, largest e/C, the eccentricities
+the last cycle started from, the oil carried into the cylinder and supplied by the crankcase
+over the last cycle.
 """
 
 from __future__ import annotations
@@ -78,44 +80,61 @@ def remap() -> None:
         )
 
 
-def bore_film(supplies: list[float]) -> None:
-    base = Case().replace(
-        {
-            **grid(24, 8),
-            "numerics.cavitation": "jfo",
-            "numerics.max_cycles": 60,
-            "oil.supply": "bore_film",
-        }
-    )
+def bore_film(supplies: list[float], wet: list[float], grids: list[str], cycles: int) -> None:
     print(
-        "| crankcase_supply | status (cycles) | power W | leakage cm³/h | h_min µm | max e/C | "
-        "into the cylinder mm³ | from the crankcase mm³ | wall s |"
+        "| grid | crankcase_supply | start film (C) | status (cycles) | power W | leakage cm³/h | "
+        "h_min µm | max e/C | e at the cycle start (crown, skirt) C | into the cylinder mm³ | "
+        "from the crankcase mm³ | wall s |"
     )
-    print("|---|---|---|---|---|---|---|---|---|")
-    for f in supplies:
-        t0 = time.perf_counter()
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            r = simulate(base.replace({"oil.crankcase_supply": f}))
-        s = r.summary
-        print(
-            f"| {f:g} | {r.status} ({s.cycles}) | {s.friction_power:.2f} | "
-            f"{OIL_LEAKAGE.display(s.oil_leakage):.1f} | {MIN_FILM.display(s.min_film):.2f} | "
-            f"{s.max_eccentricity_ratio:.2f} | {s.oil_to_cylinder * 1e9:.4f} | "
-            f"{s.oil_from_crankcase * 1e9:.3f} | {time.perf_counter() - t0:.0f} |",
-            flush=True,
-        )
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    c = Case().piston.clearance
+    for g in grids:
+        nt, nz = (int(v) for v in g.split("x"))
+        for f in supplies:
+            for w in wet:
+                case = Case().replace(
+                    {
+                        **grid(nt, nz),
+                        "numerics.cavitation": "jfo",
+                        "numerics.max_cycles": cycles,
+                        "oil.supply": "bore_film",
+                        "oil.crankcase_supply": f,
+                        "oil.bore_start_film": w * c,
+                    }
+                )
+                t0 = time.perf_counter()
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    r = simulate(case)
+                s = r.summary
+                e = r.start_state[:2] if r.start_state is not None else (np.nan, np.nan)
+                print(
+                    f"| {g} | {f:g} | {w:g} | {r.status} ({s.cycles}) | {s.friction_power:.3f} | "
+                    f"{OIL_LEAKAGE.display(s.oil_leakage):.2f} | "
+                    f"{MIN_FILM.display(s.min_film):.3f} | {s.max_eccentricity_ratio:.3f} | "
+                    f"({e[0] / c:+.3f}, {e[1] / c:+.3f}) | {s.oil_to_cylinder * 1e9:.5f} | "
+                    f"{s.oil_from_crankcase * 1e9:.5f} | {time.perf_counter() - t0:.0f} |",
+                    flush=True,
+                )
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("what", choices=["remap", "bore_film"])
     ap.add_argument("--crankcase", default="1,0.5,0.2", metavar="F,F,...")
+    ap.add_argument("--wet", default="0", metavar="W,W,...", help="start film on the bore (C)")
+    ap.add_argument("--grid", default="24x8", metavar="NxM,...")
+    ap.add_argument("--cycles", type=int, default=2000)
     args = ap.parse_args()
     if args.what == "remap":
         remap()
     else:
-        bore_film([float(v) for v in args.crankcase.split(",")])
+        bore_film(
+            [float(v) for v in args.crankcase.split(",")],
+            [float(v) for v in args.wet.split(",")],
+            args.grid.split(","),
+            args.cycles,
+        )
 
 
 if __name__ == "__main__":

@@ -30,6 +30,12 @@ JFO = {"numerics.cavitation": "jfo", "numerics.n_theta": 24, "numerics.n_z": 8}
             "[0.0, 1.0]",
         ),
         ({"oil.supply": "splash"}, "oil.supply", "one of"),
+        ({"oil.bore_start_film": 1e-6}, "oil.bore_start_film", "needs oil.supply = 'bore_film'"),
+        (
+            {"oil.bore_start_film": -1e-6, "oil.supply": "bore_film"},
+            "oil.bore_start_film",
+            ">= 0",
+        ),
     ],
 )
 def test_bad_supply_fields_name_field_value_and_rule(
@@ -107,3 +113,23 @@ def test_the_film_on_the_bore_never_goes_negative_under_the_cylinders_pressure()
         assert float(np.min(film)) >= -1e-12 * clearance
         assert float(np.min(ridge)) >= -1e-12 * clearance * cmap.case.piston.length**2
         assert float(np.min(cyc.series["cylinder_oil_flow"])) >= 0.0
+
+
+def test_a_wetted_start_puts_the_film_on_the_bore_the_skirt_does_not_cover() -> None:
+    # oil.bore_start_film on every cell of the bore but those the skirt covers at TDC,
+    # [0, L]; a dry bore by default.
+    from pistondyn.cycle_map import CaseMap
+
+    dry = CaseMap(_bore_case()).bore()
+    assert dry is not None and not np.any(dry[0])
+    f0 = 1.5e-6
+    cmap = CaseMap(_bore_case(**{"oil.bore_start_film": f0}))
+    got = cmap.bore()
+    assert got is not None
+    film = got[0]
+    case = cmap.case
+    dx = case.bore.length / film.shape[1]
+    x = (np.arange(film.shape[1]) + 1.0) * dx  # each cell's lower edge
+    covered = x - dx < case.piston.length
+    assert np.all(film[:, covered] == 0.0) and np.all(film[:, ~covered] == f0)
+    assert np.any(~covered)

@@ -535,8 +535,8 @@ class Oil(_Section):
         "flooded",
         "-",
         "the oil fed at the band's ends: 'flooded' (both ends full), 'fractions' "
-        "(oil.crown_fraction, oil.skirt_fraction) or 'bore_film' (experimental, 'jfo': the oil "
-        "the skirt left on the bore, oil.crankcase_supply below the bore)",
+        "(oil.crown_fraction, oil.skirt_fraction) or 'bore_film' ('jfo': the oil the skirt "
+        "left on the bore, oil.crankcase_supply below the bore)",
         one_of("flooded", "fractions", "bore_film"),
     )
     """``"bore_film"`` (docs/theory.md, "The oil supply from the bore"): the bore carries a
@@ -544,10 +544,12 @@ class Oil(_Section):
     the oil leaving the gap across it, an end that covers the bore takes the film in (fill
     fraction = (film swept + ridge) / (swept length × gap), capped at 1); the excess is
     pushed ahead of the edge as a ridge; what the crown pushes to its TDC reach goes into
-    the cylinder. Only with ``numerics.cavitation = "jfo"``. Experimental: the film on the
-    bore is signed and goes negative where the cylinder's pressure draws more oil in at the
-    crown than the bore holds (docs/validation.md, "The oil supply from the bore"), so every
-    result with it carries a :class:`~pistondyn.PlausibilityWarning`."""
+    the cylinder. What the gap takes in across an end over a step is capped by the oil there
+    (the swept film and ridge of a leading end; the ridge and the film just outside a
+    trailing one), so the film on the bore stays >= 0. Only with ``numerics.cavitation =
+    "jfo"``. The oil on the bore settles slowly from a dry start (about 2000 cycles for the
+    default compressor at 24×8: docs/validation.md, "The oil supply from the bore"), so
+    raise ``numerics.max_cycles``."""
     crankcase_supply: float = spec(
         1.0,
         "-",
@@ -557,6 +559,18 @@ class Oil(_Section):
     )
     """In [0, 1]: the crankcase's splash on the protruding skirt. While the whole skirt is
     inside the bore its lower end reads the bore's film like the crown."""
+    bore_start_film: float = spec(
+        0.0,
+        "m",
+        "oil film on the bore where the skirt does not cover it at the start, the same "
+        "everywhere (oil.supply = 'bore_film'; 0 = a dry bore)",
+        non_negative,
+    )
+    """The oil on the bore the settling starts from (a start condition, like the start
+    state). The settled answer depends on it: the oil the system holds changes only by
+    what the crankcase supplies and the cylinder takes, and a dry and a wetted bore
+    settle on different orbits for the default compressor (docs/validation.md, "The oil
+    supply from the bore")."""
     temperature: float | None = spec(
         None,
         "°C",
@@ -1451,6 +1465,12 @@ class Case:
                 o.supply,
                 "the oil film on the bore needs the mass-conserving film, numerics.cavitation "
                 f"= 'jfo' (it is {n.cavitation!r})",
+            )
+        if o.bore_start_film != 0.0 and o.supply != "bore_film":
+            raise CaseError(
+                "oil.bore_start_film",
+                o.bore_start_film,
+                f"wets the bore film's model: needs oil.supply = 'bore_film' (it is {o.supply!r})",
             )
         if o.crankcase_supply != 1.0 and o.supply != "bore_film":
             raise CaseError(

@@ -159,9 +159,17 @@ def bore_cells(case: Case) -> int:
 
 
 def set_dry_bore(stepper: _core.Stepper, case: Case, bore: Bore | None = None) -> None:
-    """Give ``stepper`` the oil on the bore ``bore`` (``None``: a dry bore)."""
+    """Give ``stepper`` the oil on the bore ``bore`` (``None``: the case's start,
+    ``oil.bore_start_film`` on the bore below the skirt, which a cycle starts at TDC: the
+    cells the skirt covers there, ``[0, L]``, are bare)."""
     n = case.numerics.n_theta // 2 + 1
-    film = np.zeros((n, bore_cells(case))) if bore is None else bore[0]
+    cells = bore_cells(case)
+    if bore is None:
+        film = np.full((n, cells), case.oil.bore_start_film)
+        covered = math.ceil(case.piston.length / (case.bore.length / cells) - 1e-9)
+        film[:, :covered] = 0.0
+    else:
+        film = bore[0]
     ridge = None if bore is None else bore[1]
     stepper.set_bore_film(
         film, length=case.bore.length, crankcase=case.oil.crankcase_supply, ridge=ridge
