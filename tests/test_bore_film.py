@@ -98,8 +98,8 @@ def test_a_cycle_balances_the_oil_with_the_bore_the_cylinder_and_the_crankcase()
 def test_the_film_on_the_bore_never_goes_negative_under_the_cylinders_pressure() -> None:
     # The default compressor's cylinder pressure drives oil in across the crown; the gap
     # may take in only the oil on the bore (the kernel's cap), so the film on the bore and
-    # the ridges stay >= 0 (before the cap the film went negative within the first cycle:
-    # a leakage of -17 cm³/h), and nothing comes out of the cylinder.
+    # the ridges stay >= 0 (crates/reynolds/tests/bore_film.rs shows the film going negative
+    # without the cap), and nothing comes out of the cylinder.
     from pistondyn.cycle_map import CaseMap
 
     cmap = CaseMap(_bore_case())
