@@ -52,6 +52,8 @@ pub struct Problem<'a> {
     /// (`EndFill::available` over the step, in the flux units of the cell balances; infinite
     /// but for an end fed from the bore).
     cap: [Vec<f64>; 2],
+    /// Whether either end is capped at all (else the caps are skipped).
+    any_cap: bool,
     /// Per column, whether the last residual's inflow met the cap at each end (then the
     /// end face carries the cap, a constant, and its derivatives leave the Jacobian).
     capped: std::cell::RefCell<Vec<[bool; 2]>>,
@@ -99,6 +101,7 @@ impl<'a> Problem<'a> {
                 .collect()
         };
         let cap = [cap_of(&supply.crown), cap_of(&supply.skirt)];
+        let any_cap = cap.iter().flatten().any(|c| c.is_finite());
         Self {
             st,
             input,
@@ -116,6 +119,7 @@ impl<'a> Problem<'a> {
             lin: Default::default(),
             shear_faces: Vec::new(),
             cap,
+            any_cap,
             capped: Default::default(),
         }
         .with_shear_faces()
@@ -275,6 +279,9 @@ impl<'a> Problem<'a> {
                 x += self.ct[i] * (h_new[k] - pair.r[k] - self.m_old[k]);
                 out[g.unknown(i, j)] = x;
             }
+            if !self.any_cap {
+                continue;
+            }
             // A capped end carries at most its cap inward: row 1 holds `−F_0`, row n_z − 2
             // holds `+F_b`; the excess over the cap is taken back.
             let (f0, fb) = (
@@ -316,6 +323,9 @@ impl<'a> Problem<'a> {
     /// end face carries a constant inflow.
     #[inline]
     fn cut(&self, i: usize, face: usize, row: usize) -> bool {
+        if !self.any_cap {
+            return false;
+        }
         let nz = self.grid().n_z;
         let capped = self.capped.borrow();
         let Some(c) = capped.get(i) else {
