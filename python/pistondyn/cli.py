@@ -43,6 +43,9 @@ FIGURES = {
 WEAR_FIGURE = "wear_map.png"
 """Written beside :data:`FIGURES` when the cycle has asperity contact
 (:func:`pistondyn.plot.wear_map_figure`)."""
+BORE_FIGURE = "bore_film.png"
+"""Written beside :data:`FIGURES` when the case feeds the film from the bore
+(``oil.supply = "bore_film"``; :func:`pistondyn.plot.bore_film_figure`)."""
 
 
 def _load_case(path: str | None) -> Case:
@@ -170,6 +173,13 @@ def write_run(r: Result, out: Path, film_angle: float | None = None) -> list[Pat
         pngs.append(wear)
     else:
         wear.unlink(missing_ok=True)
+    # The oil on the bore over the cycle, when the ends are fed from it (likewise).
+    bore = out / BORE_FIGURE
+    if r.case.oil.supply == "bore_film":
+        plot.bore_film_figure(r).savefig(bore, dpi=110)
+        pngs.append(bore)
+    else:
+        bore.unlink(missing_ok=True)
     return pngs
 
 

@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 from pistondyn.case import Case
-from pistondyn.cycle_map import CaseMap, StepperCycle
+from pistondyn.cycle_map import Bore, CaseMap, StepperCycle, bore_cells
 from pistondyn.errors import CaseError, ContactError, ConvergenceError, NumericalError
 from pistondyn.messages import describe_drift, settled_message
 from pistondyn.result import Result
@@ -65,6 +65,7 @@ def result_of(
     leakage, inflow = out["leakage"], out["inflow"]
     drift = res.drift
     start_content = res.cycle.start_content
+    start_bore = _start_bore(case, res.cycle.start_bore) if cmap.bore_film else None
     # Slap: the lateral motion's kinetic energy with the velocities of each step, and the
     # power the film's lateral loads put into it (moments about the pin, α = (e_b − e_t)/L).
     v_t, v_b = out["v_top"], out["v_bottom"]
@@ -105,10 +106,21 @@ def result_of(
         start_content=None
         if start_content is None
         else (start_content[0].copy(), start_content[1]),
+        start_bore=start_bore,
         content_periodicity_history=list(content_history or []),
         drifting=res.status == "drifting",
         drift=None if drift is None or res.success else drift.per_cycle,
     )
+
+
+def _start_bore(case: Case, bore: Bore | None) -> Bore:
+    """The oil on the bore a cycle started from, a dry one (``None``) written out: a
+    ``bore_film`` result always keeps it, so that ``None`` means a file from an older
+    pistondyn."""
+    if bore is not None:
+        return (bore[0].copy(), bore[1].copy())
+    columns = case.numerics.n_theta // 2 + 1
+    return (np.zeros((columns, bore_cells(case))), np.zeros((2, columns)))
 
 
 def settle_case(

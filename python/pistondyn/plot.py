@@ -22,7 +22,7 @@ from matplotlib.figure import Figure
 
 from pistondyn import units
 from pistondyn.case import Case
-from pistondyn.result import Result, Summary, WearMap
+from pistondyn.result import BoreFilmHistory, Result, Summary, WearMap
 
 Array = npt.NDArray[np.float64]
 
@@ -570,5 +570,82 @@ def wear_map_figure(r: Result, wear: WearMap | None = None) -> Figure:
         f"Archard wear over the skirt ({cycle_words(r)}): {total.format(r.summary.wear_load)} "
         f"per cycle\n{where}",
         fontsize="medium",
+    )
+    return fig
+
+
+def bore_film_figure(r: Result, history: BoreFilmHistory | None = None) -> Figure:
+    """The oil film on the bore over the cycle (``oil.supply = "bore_film"``;
+    :meth:`Result.bore_film_history`, or ``history`` when already computed): two space–time
+    maps, crank angle × bore position from the crown's TDC position (head end at the top),
+    of the film thickness (µm) on the thrust side (θ = 0) and the anti-thrust side (θ = π),
+    one cell per step and bore cell, with the span the skirt's band covers outlined (the
+    crown and the band's lower end); below them the fill fractions fed at the crown and at
+    the band's lower end (``supply_crown``, ``supply_lower``) and the oil carried into the
+    cylinder since TDC (mm³, the cycle's total :attr:`Summary.oil_to_cylinder` in the
+    legend). The ridges pushed ahead of the ends are oil volumes, not films: not drawn."""
+    h = r.bore_film_history() if history is None else history
+    deg = np.degrees(h.crank_angle)
+    step = 360.0 / len(deg)
+    # Sample k is the bore after step k: drawn over the step, from (k) Δφ to (k + 1) Δφ.
+    t_edges = np.append(deg - step, deg[-1])
+    x_edges = h.edges * 1e3
+    top = float(max(np.max(h.thrust), np.max(h.anti_thrust))) * 1e6
+    fig = Figure(figsize=(9.5, 10.5), layout="constrained")
+    axes = fig.subplots(3, 1, sharex=True, height_ratios=(1.0, 1.0, 0.8))
+    mesh = None
+    for ax, film, side in (
+        (axes[0], h.thrust, "thrust side (θ = 0°)"),
+        (axes[1], h.anti_thrust, "anti-thrust side (θ = 180°)"),
+    ):
+        mesh = ax.pcolormesh(
+            t_edges,
+            x_edges,
+            (film * 1e6).T,
+            cmap="viridis",
+            shading="flat",
+            vmin=0.0,
+            vmax=max(top, 1e-9),
+        )
+        for edge, style in ((h.crown, "-"), (h.lower, "--")):
+            ax.stairs(edge * 1e3, t_edges, baseline=None, color="w", lw=1.4, ls=style)
+        ax.set_ylim(x_edges[-1], x_edges[0])
+        ax.set_ylabel("bore position from the\ncrown's TDC position (mm)")
+        ax.set_title(f"Oil film on the bore, {side}", fontsize="medium")
+        ax.set_xlim(0, 360)
+    assert mesh is not None
+    fig.colorbar(mesh, ax=list(axes[:2]), label="film on the bore (µm)")
+    sup = axes[2]
+    sup.plot(deg, r.supply_crown, label="fill fraction at the crown")
+    sup.plot(deg, r.supply_lower, ls="--", label="fill fraction at the band's lower end")
+    sup.set_ylim(-0.05, 1.05)
+    sup.set_ylabel("fill fraction fed (-)")
+    dt = 1.0 / (r.case.operating.speed * len(deg))
+    carried = np.cumsum(np.nan_to_num(r.cylinder_oil_flow)) * dt * 1e9
+    oil = sup.twinx()
+    oil.plot(
+        deg,
+        carried,
+        color="tab:red",
+        ls=":",
+        label=f"oil into the cylinder since TDC (mm³; "
+        f"{r.summary.oil_to_cylinder * 1e9:.3g} mm³ per cycle)",
+    )
+    oil.set_ylabel("oil into the cylinder (mm³)", color="tab:red")
+    oil.set_ylim(bottom=0.0, top=max(float(carried[-1]), 1e-9) * 1.1)
+    lines = sup.get_legend_handles_labels()
+    more = oil.get_legend_handles_labels()
+    sup.legend(
+        lines[0] + more[0],
+        lines[1] + more[1],
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.22),
+        ncol=2,
+        fontsize="small",
+    )
+    _crank_axis(sup)
+    fig.suptitle(
+        f"The oil supply from the bore ({cycle_words(r)})\nthe skirt covers the bore "
+        "between the crown (solid white) and the band's lower end (dashed white)"
     )
     return fig

@@ -20,8 +20,9 @@ import numpy.typing as npt
 
 from pistondyn import series, units
 from pistondyn.case import Case
-from pistondyn.errors import ResultFileError
-from pistondyn.replay import replay_film
+from pistondyn.cycle_map import Bore, bore_cells
+from pistondyn.errors import CaseError, ResultFileError
+from pistondyn.replay import replay_film, replay_steps
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -580,6 +581,67 @@ def wear_map_of(
     return WearMap(theta=np.asarray(theta, dtype=np.float64), z=z_map, load=load, radius=radius)
 
 
+@dataclass(frozen=True)
+class BoreFilmHistory:
+    """The oil film on the bore over a cycle (``oil.supply = "bore_film"``,
+    :meth:`Result.bore_film_history`), and where the skirt covers the bore.
+
+    Sample ``k`` is the bore after crank step ``k`` (at ``crank_angle[k]``, the result's
+    series' convention). The bore coordinate ``x`` runs from the crown's TDC position toward
+    the crankcase; the film is the kernel's, per half-ring column (θ from 0, the thrust
+    side, to π, the anti-thrust side; the other half is its mirror image) and per cell of
+    the bore's own grid (docs/theory.md, "The oil supply from the bore")."""
+
+    crank_angle: Array
+    """Crank angle of each sample (rad from TDC, ``(steps,)``)."""
+    theta: Array
+    """Angles of the columns (rad, ``(n_theta/2 + 1,)``): 0 the thrust side (``+x``), π the
+    anti-thrust side."""
+    edges: Array
+    """Edges of the bore's cells (m from the crown's TDC position, ``(cells + 1,)``, from 0
+    to ``bore.length``)."""
+    film: Array
+    """The film on the bore (m of oil per unit of bore area, ``>= 0``), ``(steps, n_theta/2
+    + 1, cells)``."""
+    ridge: Array
+    """The oil pushed ahead of the crown (``[:, 0]``) and of the band's lower end
+    (``[:, 1]``), per column (m³), ``(steps, 2, n_theta/2 + 1)``."""
+    crown: Array
+    """Where the crown is on the bore (m from its TDC position, the piston's displacement),
+    ``(steps,)``."""
+    lower: Array
+    """Where the band's lower end is on the bore (m): the skirt's bottom, or the bore's end
+    while the skirt protrudes from it, ``(steps,)``. The skirt covers ``[crown, lower]``."""
+    start_film: Array
+    """The film the cycle started from (m, ``(n_theta/2 + 1, cells)``)."""
+    start_ridge: Array
+    """The ridges the cycle started from (m³, ``(2, n_theta/2 + 1)``)."""
+
+    @property
+    def x(self) -> Array:
+        """Centres of the bore's cells (m from the crown's TDC position)."""
+        return np.asarray(0.5 * (self.edges[1:] + self.edges[:-1]))
+
+    @property
+    def thrust(self) -> Array:
+        """The film on the thrust side (θ = 0), ``(steps, cells)`` (m)."""
+        return np.asarray(self.film[:, 0, :])
+
+    @property
+    def anti_thrust(self) -> Array:
+        """The film on the anti-thrust side (θ = π), ``(steps, cells)`` (m)."""
+        return np.asarray(self.film[:, -1, :])
+
+    @property
+    def covered(self) -> npt.NDArray[np.bool_]:
+        """The cells wholly under the skirt's band at each step, ``(steps, cells)``."""
+        tol = 1e-12 * float(self.edges[-1])
+        return np.asarray(
+            (self.edges[None, :-1] >= self.crown[:, None] - tol)
+            & (self.edges[None, 1:] <= self.lower[:, None] + tol)
+        )
+
+
 def lateral_energy_terms(r: Result) -> dict[str, float]:
     """The energy balance of the lateral motion over ``r``'s cycle (J), as the
     :class:`Summary` fields ``lateral_work_*``, ``lateral_kinetic_energy_change``,
@@ -650,7 +712,8 @@ class Result:
     Sample ``k`` is the end of crank step ``k``, at ``crank_angle[k] = (k + 1) Δφ``.
     ``start_state`` is the state ``(e_top, e_bottom, v_top, v_bottom)`` the cycle started
     from and, for the mass-conserving film, ``start_content`` the oil content (fractions θ
-    ``(n_theta, n_z)`` and the band they live on, m; ``None``: flooded): rerunning the cycle
+    ``(n_theta, n_z)`` and the band they live on, m; ``None``: flooded), with
+    ``oil.supply = "bore_film"`` ``start_bore`` the oil on the bore: rerunning the cycle
     from them reproduces the series bit for bit (:meth:`film_at` does).
 
     Oil (m³/s, ``+`` into the band at the crown, out of it at the band's end): ``inflow``
@@ -726,6 +789,12 @@ class Result:
     newton_iterations: Array
     start_state: State | None = None
     start_content: tuple[Array, float] | None = None
+    start_bore: Bore | None = None
+    """``oil.supply = "bore_film"``: the oil on the bore the cycle started from, the film
+    (m, ``(n_theta/2 + 1, cells)``) and the ridges ahead of the crown and of the band's
+    lower end (m³, ``(2, n_theta/2 + 1)``; :meth:`bore_film_history`); ``None`` for the
+    other supplies, or a file from an older pistondyn (its replays start from a dry
+    bore)."""
     content_periodicity_history: list[float] = field(default_factory=list)
     """``jfo``: ``max |θ_end − θ_start|`` of each non-probe cycle the settling simulated
     (aligned with ``periodicity_history``): how far the oil content is from repeating when
@@ -869,8 +938,8 @@ class Result:
         m and Pa absolute), and for ``jfo`` ``content``, the oil fraction θ the step
         solved for (1 in the full film). The step held the positions of its start with the
         velocities it solved for; the cycle is rerun from :attr:`start_state` (and
-        :attr:`start_content`) up to step ``k``."""
-        return replay_film(self.case, self.start_state, self.start_content, k)
+        :attr:`start_content`, :attr:`start_bore`) up to step ``k``."""
+        return replay_film(self.case, self.start_state, self.start_content, k, self.start_bore)
 
     def wear_map(self) -> WearMap:
         """Where on the skirt the cycle's Archard wear load :attr:`Summary.wear_load` falls:
@@ -878,14 +947,13 @@ class Result:
         ``n_theta`` angles and ``n_z`` points evenly over the longest wetted band (in the
         piston's frame, below the crown), zero where the film stayed at or above the
         contact onset (to one map cell where the band was shorter). The cycle is rerun
-        from :attr:`start_state` (and :attr:`start_content`) step by step; each step's
+        from :attr:`start_state` (and :attr:`start_content`, :attr:`start_bore`) step by
+        step; each step's
         film (the positions held at its start, as for its loads) gives the kernel's nodal
         contact pressure, weighted by the step's ``|U| Δt`` (its end's sliding speed, as
         for :func:`wear_load`): :func:`wear_map_of` has the rule, :meth:`WearMap.integral`
         equals the summary's figure to round-off. Without an asperity model
         (``contact.model = "none"``) the map is zero."""
-        from pistondyn.cycle_map import CaseMap
-
         case = self.case
         n = case.numerics
         theta = 2.0 * math.pi * np.arange(n.n_theta) / n.n_theta
@@ -894,34 +962,51 @@ class Result:
         if asperity is None:
             return WearMap(theta, np.linspace(0.0, length, n.n_z), np.zeros((n.n_theta, n.n_z)),
                            case.piston.radius)  # fmt: skip
-        if self.start_state is None:
-            raise ResultFileError("the result has no start_state (written by an older pistondyn)")
-        cmap = CaseMap(case)
-        d, st = cmap.drive, cmap.stepper
-        st.set_state(*self.start_state)
-        if cmap.jfo:
-            if self.start_content is None:
-                st.reset_content()
-            else:
-                st.set_content(self.start_content[0], self.start_content[1])
-        weights = np.abs(d.motion.velocity) * cmap.dt
+        weights = np.abs(self.velocity) * (1.0 / (case.operating.speed * n.steps_per_cycle))
         films: list[tuple[Array, Array]] = []
-        for k in range(cmap.steps):
-            st.step(
-                crank_angle=float(cmap.phi[k]),
-                dt=cmap.dt,
-                sliding_speed=float(d.motion.velocity[k]),
-                band_end=float(d.band_end[k]),
-                p_top=float(d.cylinder_pressure[k]),
-                p_bottom=case.suction_pressure,
-                axial_force=float(d.axial_force[k]),
-                tan_beta=float(d.motion.tan_beta[k]),
-                displacement=float(d.motion.displacement[k]),
-            )
+        for _, _, st in replay_steps(case, self.start_state, self.start_content, self.start_bore):
             film = st.last_film()
             assert film is not None  # a step has run
             films.append((film["z"], film["film"]))
         return wear_map_of(films, weights, asperity, theta, case.piston.radius, length)
+
+    def bore_film_history(self) -> BoreFilmHistory:
+        """The oil film on the bore after every step of the settled cycle, and where the
+        skirt covers the bore (``oil.supply = "bore_film"`` only): the cycle rerun from
+        :attr:`start_state`, :attr:`start_content` and :attr:`start_bore` step by step
+        (the replay reproduces the recorded series bit for bit), the kernel's bore film
+        read after each step. Another supply raises
+        :class:`~pistondyn.errors.CaseError`."""
+        case = self.case
+        if case.oil.supply != "bore_film":
+            raise CaseError(
+                "oil.supply", case.oil.supply, "the bore film history needs 'bore_film'"
+            )
+        n = case.numerics
+        columns = n.n_theta // 2 + 1
+        cells = bore_cells(case)
+        steps = n.steps_per_cycle
+        film = np.empty((steps, columns, cells))
+        ridge = np.empty((steps, 2, columns))
+        for k, _, st in replay_steps(case, self.start_state, self.start_content, self.start_bore):
+            got = st.bore_film()
+            assert got is not None  # the stepper is fed from the bore
+            film[k], ridge[k] = got["film"], got["ridge"]
+        if self.start_bore is None:  # an older file: its replay started from a dry bore
+            start = (np.zeros((columns, cells)), np.zeros((2, columns)))
+        else:
+            start = (np.array(self.start_bore[0]), np.array(self.start_bore[1]))
+        return BoreFilmHistory(
+            crank_angle=np.array(self.crank_angle),
+            theta=2.0 * math.pi * np.arange(columns) / n.n_theta,
+            edges=np.linspace(0.0, case.bore.length, cells + 1),
+            film=film,
+            ridge=ridge,
+            crown=np.array(self.displacement),
+            lower=np.asarray(self.displacement + self.band_end),
+            start_film=start[0],
+            start_ridge=start[1],
+        )
 
     def to_dataframe(self) -> pd.DataFrame:
         """The per-step series as a DataFrame; column names carry SI units."""
@@ -961,6 +1046,8 @@ class Result:
         arrays = {attr: getattr(self, attr) for attr, _ in COLUMNS}
         if self.start_content is not None:
             arrays["start_content"] = self.start_content[0]
+        if self.start_bore is not None:
+            arrays["start_bore_film"], arrays["start_bore_ridge"] = self.start_bore
         with Path(path).open("wb") as fh:
             np.savez_compressed(fh, meta=np.array(json.dumps(meta)), **arrays)
 
@@ -983,6 +1070,12 @@ class Result:
                     if attr in z.files or attr not in _LATER_COLUMNS
                 }
                 content = np.array(z["start_content"]) if "start_content" in z.files else None
+                # A file from an older pistondyn has no bore film: None.
+                bore = (
+                    (np.array(z["start_bore_film"]), np.array(z["start_bore_ridge"]))
+                    if "start_bore_film" in z.files
+                    else None
+                )
             n = len(arrays["crank_angle"])
             for attr in _LATER_COLUMNS:
                 arrays.setdefault(attr, np.full(n, np.nan))
@@ -1003,6 +1096,7 @@ class Result:
                 wall_time=float(meta["wall_time"]),
                 start_state=None if start is None else tuple(float(v) for v in start),  # type: ignore[arg-type]
                 start_content=None if content is None else (content, float(band)),
+                start_bore=bore,
                 content_periodicity_history=[
                     float("nan") if v is None else float(v)
                     for v in meta.get("content_periodicity_history", [])
@@ -1041,6 +1135,12 @@ class Result:
             if f.name == "start_content":
                 if (a is None) != (b is None) or (
                     a is not None and (a[1] != b[1] or not np.array_equal(a[0], b[0]))
+                ):
+                    return False
+            elif f.name == "start_bore":
+                if (a is None) != (b is None) or (
+                    a is not None
+                    and not (np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]))
                 ):
                     return False
             elif isinstance(a, np.ndarray) or f.name in (
