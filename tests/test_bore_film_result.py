@@ -133,6 +133,8 @@ def test_the_result_file_keeps_the_bore(bore: Result, tmp_path: Path) -> None:
     np.savez_compressed(tmp_path / "old.npz", **arrays)
     old = Result.load(tmp_path / "old.npz")
     assert old.start_bore is None and old != r
+    # Its replays start from a dry bore, as they did.
+    assert not np.any(old.bore_film_history().start_film)
 
 
 def test_the_wear_map_replays_from_the_start_bore() -> None:
