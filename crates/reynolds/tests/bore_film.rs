@@ -325,3 +325,46 @@ fn a_trailing_crown_under_gas_pressure_never_leaves_the_bore_overdrawn() {
         assert!((total - first).abs() < 1e-12 * v0, "{total:e} vs {first:e}");
     }
 }
+
+#[test]
+fn an_end_sweeping_a_cell_in_short_steps_leaves_none_of_its_oil_under_the_skirt() {
+    // The crown leads over a film f₀ a quarter of a bore cell per step: each cell's oil lies
+    // on its part the skirt has not covered yet, so the swept cells are bare once covered
+    // and the gap and the ridge hold all of f₀ n Δx·2πR (a cell-average pick-up left
+    // (3/4)⁴ ≈ 0.32 of each cell's oil under the skirt).
+    let g = Grid::new(24, 8).unwrap();
+    let (n, cells) = (8, 64);
+    let c = piston().clearance;
+    let f0 = 0.25 * c;
+    let mut s = stepper(g, bore(g, cells, f0));
+    let x0 = n as f64 * DX;
+    let u: f64 = -2.0;
+    let dt = 0.25 * DX / u.abs();
+    let mut steps = stroke(x0, u, 1);
+    steps[0].sliding_speed = 0.0;
+    steps[0].displacement = Some(x0);
+    let template = steps[0];
+    steps.extend((1..=4 * n).map(|k| StepInput {
+        crank_angle: (k + 1) as f64 * 1e-3,
+        dt,
+        sliding_speed: u,
+        displacement: Some(x0 - k as f64 * 0.25 * DX),
+        ..template
+    }));
+    let out = s.run(&steps).unwrap();
+    let b = s.bore_film().unwrap();
+    // The crown reached TDC: cells 0..n are under the skirt now.
+    for i in 0..g.n_half() {
+        for k in 0..n {
+            let f = b.film[i * cells + k];
+            // Round-off margin on f₀.
+            assert!(f.abs() < 1e-12 * f0, "column {i} cell {k}: {f:e}");
+        }
+    }
+    let ring = 2.0 * std::f64::consts::PI * piston().radius;
+    let taken: f64 = out.iter().zip(&steps).map(|(o, st)| o.inflow * st.dt).sum();
+    let expect = f0 * n as f64 * DX * ring;
+    // Into the gap or pushed to the cylinder at TDC: all the swept oil (to round-off).
+    let got = taken + b.to_cylinder;
+    assert!((got / expect - 1.0).abs() < 1e-12, "{got:e} vs {expect:e}");
+}

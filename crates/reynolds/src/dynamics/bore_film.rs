@@ -156,18 +156,46 @@ impl BoreFilm {
             .filter(|&(_, w)| w > 0.0)
     }
 
-    /// The film on strip `[a, b]` of column `i` (m³ with the column's arc `w`).
-    fn peek(&self, i: usize, a: f64, b: f64, w: f64) -> f64 {
+    /// `overlaps` of strip `[a, b]` weighted to where each cell's oil lies: a cell the
+    /// skirt's span `skirt` (before the step) partly covers holds its oil on its open part
+    /// only (the skirt took the rest when it covered it), so the strip holds the share
+    /// `overlap / open` of it; returned as that share times the cell (m), `overlap` itself
+    /// for an open cell. Without it a cell swept in many short steps kept `e⁻¹` of its oil
+    /// under the skirt.
+    fn open_overlaps(&self, a: f64, b: f64, skirt: (f64, f64)) -> Vec<(usize, f64)> {
+        let dx = self.dx();
+        self.overlaps(a, b)
+            .map(|(k, o)| {
+                let (lo, hi) = (k as f64 * dx, (k + 1) as f64 * dx);
+                let cover = (hi.min(skirt.1) - lo.max(skirt.0)).max(0.0);
+                let open = dx - cover;
+                if cover <= 0.0 {
+                    (k, o)
+                } else if open > o {
+                    (k, o * dx / open)
+                } else {
+                    (k, dx)
+                }
+            })
+            .collect()
+    }
+
+    /// The film on strip `[a, b]` of column `i` (m³ with the column's arc `w`), the skirt
+    /// spanning `skirt` (`open_overlaps`).
+    fn peek(&self, i: usize, a: f64, b: f64, w: f64, skirt: (f64, f64)) -> f64 {
         let f = &self.film[i * self.cells..(i + 1) * self.cells];
-        self.overlaps(a, b).map(|(k, o)| f[k] * o).sum::<f64>() * w
+        self.open_overlaps(a, b, skirt)
+            .into_iter()
+            .map(|(k, o)| f[k] * o)
+            .sum::<f64>()
+            * w
     }
 
     /// Removes the film on strip `[a, b]` of column `i`; returns it (m³).
-    fn take(&mut self, i: usize, a: f64, b: f64, w: f64) -> f64 {
+    fn take(&mut self, i: usize, a: f64, b: f64, w: f64, skirt: (f64, f64)) -> f64 {
         let dx = self.dx();
-        let parts: Vec<(usize, f64)> = self.overlaps(a, b).collect();
         let mut got = 0.0;
-        for (k, o) in parts {
+        for (k, o) in self.open_overlaps(a, b, skirt) {
             let f = &mut self.film[i * self.cells + k];
             got += *f * o * w;
             *f -= *f * o / dx;
@@ -179,7 +207,15 @@ impl BoreFilm {
     /// taken from `ridge`, then from the film on `strip` in proportion (what `plan` capped
     /// it by); returns what is left to put on the bore (the outflow, or an inflow the strip
     /// could not cover: round-off under the cap).
-    fn draw(&mut self, i: usize, ridge: &mut f64, ex: f64, strip: (f64, f64), w: f64) -> f64 {
+    fn draw(
+        &mut self,
+        i: usize,
+        ridge: &mut f64,
+        ex: f64,
+        strip: (f64, f64),
+        w: f64,
+        skirt: (f64, f64),
+    ) -> f64 {
         if ex <= 0.0 {
             return ex;
         }
@@ -187,12 +223,11 @@ impl BoreFilm {
         *ridge -= from_ridge;
         let mut rest = ex - from_ridge;
         let (a, b) = strip;
-        let there = self.peek(i, a, b, w);
+        let there = self.peek(i, a, b, w, skirt);
         if rest > 0.0 && there > 0.0 {
             let share = (rest / there).min(1.0);
             let dx = self.dx();
-            let parts: Vec<(usize, f64)> = self.overlaps(a, b).collect();
-            for (k, o) in parts {
+            for (k, o) in self.open_overlaps(a, b, skirt) {
                 let f = &mut self.film[i * self.cells + k];
                 let got = *f * (o / dx) * share;
                 *f -= got;
@@ -261,12 +296,14 @@ impl BoreFilm {
             let h = |z: f64| film.film_cos(st.cos[i], st.cos2[i], z);
             // The strip the end passes over in the step: covered when leading, the same
             // length outside its edge when trailing.
-            crown_avail[i] = self.ridge[0][i] + self.peek(i, x1.min(2.0 * x0 - x1), x0, w);
+            crown_avail[i] =
+                self.ridge[0][i] + self.peek(i, x1.min(2.0 * x0 - x1), x0, w, (x0, b0));
             if x1 < x0 {
                 // The crown leads (toward the head end): it covers [x1, x0].
                 crown_fill[i] = fill(crown_avail[i], (x0 - x1) * w, h(0.0));
             }
-            lower_avail[i] = self.ridge[1][i] + self.peek(i, b0, b1.max(2.0 * b0 - b1), w);
+            lower_avail[i] =
+                self.ridge[1][i] + self.peek(i, b0, b1.max(2.0 * b0 - b1), w, (x0, b0));
             if inside(band.0) && inside(band.1) && b1 > b0 {
                 lower_fill[i] = fill(lower_avail[i], (b1 - b0) * w, h(film.band_end));
             }
@@ -301,6 +338,8 @@ impl BoreFilm {
         let l = plan.piston;
         let inside = |b: f64| b >= l * (1.0 - TOL);
         let (b0, b1) = (x0 + plan.band.0, x1 + plan.band.1);
+        // The skirt's span on the bore before the step: where the cells' oil is not.
+        let skirt = (x0, b0);
         let len = self.length;
         let at_head = |x: f64| x <= TOL * len;
         let at_end = |x: f64| x >= len * (1.0 - TOL);
@@ -308,7 +347,7 @@ impl BoreFilm {
             let w = arc(g, radius, i);
             // The crown.
             if x1 < x0 {
-                let swept = self.take(i, x1, x0, w);
+                let swept = self.take(i, x1, x0, w, skirt);
                 self.ridge[0][i] += swept - ex.crown[i];
                 if at_head(x1) {
                     // At TDC: what the crown pushed ahead is past the bore it covers.
@@ -319,7 +358,7 @@ impl BoreFilm {
                 // Trailing: an inflow comes from the ridge, then from the strip outside
                 // the edge (`plan`'s cap); an outflow stays on the bore uncovered.
                 let mut ridge = std::mem::take(&mut self.ridge[0][i]);
-                let rest = self.draw(i, &mut ridge, ex.crown[i], (2.0 * x0 - x1, x0), w);
+                let rest = self.draw(i, &mut ridge, ex.crown[i], (2.0 * x0 - x1, x0), w, skirt);
                 if at_head(x0) {
                     self.to_cylinder += ridge;
                 } else {
@@ -333,7 +372,7 @@ impl BoreFilm {
                 // and the film the end swept on its way out return to it.
                 let mut back = std::mem::take(&mut self.ridge[1][i]);
                 if inside(plan.band.0) {
-                    back += self.take(i, b0, self.length, w);
+                    back += self.take(i, b0, self.length, w, skirt);
                 }
                 self.from_crankcase += ex.lower[i] - back;
             } else if !inside(plan.band.0) {
@@ -343,7 +382,7 @@ impl BoreFilm {
                 let face = ex.lower[i] - ex.lower_remap[i];
                 self.deposit(i, b1, self.length, -face, w);
             } else if b1 > b0 {
-                let swept = self.take(i, b0, b1, w);
+                let swept = self.take(i, b0, b1, w, skirt);
                 self.ridge[1][i] += swept - ex.lower[i];
                 if at_end(b1) {
                     self.from_crankcase -= self.ridge[1][i];
@@ -351,7 +390,7 @@ impl BoreFilm {
                 }
             } else {
                 let mut ridge = std::mem::take(&mut self.ridge[1][i]);
-                let rest = self.draw(i, &mut ridge, ex.lower[i], (b0, 2.0 * b0 - b1), w);
+                let rest = self.draw(i, &mut ridge, ex.lower[i], (b0, 2.0 * b0 - b1), w, skirt);
                 self.deposit(i, b0, b0, ridge, w);
                 self.deposit(i, b1, b0, -rest, w);
             }
