@@ -320,6 +320,22 @@ impl Stencil {
     /// with `φ_0 = 1 − z/L`, `φ_1 = z/L`), so the Couette source's derivative is constant;
     /// a face's `∂a/∂e_w` is `φ_w` at the face times one factor shared by both `w`.
     pub fn position_sensitivities(&self, input: &FilmInput, p: &[f64]) -> [Vec<f64>; 2] {
+        let n = self.grid.half_nodes();
+        let mut out = [vec![0.0; n], vec![0.0; n]];
+        self.position_sensitivities_into(input, p, &mut SensitivityTables::default(), &mut out);
+        out
+    }
+
+    /// `position_sensitivities` into `out` (resized to the half-ring nodes, every node
+    /// written), its tables in `tables`: the same arithmetic, nothing allocated once the
+    /// buffers have their sizes (the tracked tangent's, `tests/alloc.rs`).
+    pub fn position_sensitivities_into(
+        &self,
+        input: &FilmInput,
+        p: &[f64],
+        tables: &mut SensitivityTables,
+        out: &mut [Vec<f64>; 2],
+    ) {
         let g = self.grid;
         let (m, nz) = (g.n_half(), g.n_z);
         let (c, l) = (input.clearance, input.piston_length);
@@ -330,8 +346,14 @@ impl Stencil {
         let hbar = |cos_t: f64, cos_2t: f64, z: f64| input.film_cos(cos_t, cos_2t, z) / c;
         // ∂a/∂e over φ_w: a_E between (i, j) and (i + 1, j) at node (i, j); a_N between
         // (i, j) and (i, j + 1) at i·(n_z − 1) + j.
-        let mut dae = vec![0.0; m * nz];
-        let mut dan = vec![0.0; m * (nz - 1)];
+        let SensitivityTables {
+            dae,
+            dan,
+            node_shape,
+            face_shape,
+        } = tables;
+        zeroed(dae, m * nz);
+        zeroed(dan, m * (nz - 1));
         for i in 0..m {
             let (tf, t) = (g.theta(i) + 0.5 * dth, g.theta(i));
             let (cf, c2f, ct) = (tf.cos(), (2.0 * tf).cos(), t.cos());
@@ -347,9 +369,11 @@ impl Stencil {
             }
         }
         // φ_1 at the nodes and faces (φ_0 = 1 − φ_1).
-        let node_shape: Vec<f64> = (0..nz).map(|j| j as f64 * dz / l).collect();
-        let face_shape: Vec<f64> = (0..nz - 1).map(|j| (j as f64 + 0.5) * dz / l).collect();
-        let mut out = [vec![0.0; g.half_nodes()], vec![0.0; g.half_nodes()]];
+        refill(node_shape, (0..nz).map(|j| j as f64 * dz / l));
+        refill(face_shape, (0..nz - 1).map(|j| (j as f64 + 0.5) * dz / l));
+        for field in out.iter_mut() {
+            zeroed(field, g.half_nodes());
+        }
         for i in 0..m {
             let ct = self.cos[i];
             for j in 1..nz - 1 {
@@ -375,6 +399,22 @@ impl Stencil {
                 }
             }
         }
-        out
     }
+}
+
+/// The tables of `Stencil::position_sensitivities_into`, kept by a caller that repeats it:
+/// the faces' `∂a/∂e` over the shape function and the shape functions at the nodes and
+/// faces.
+#[derive(Debug, Clone, Default)]
+pub struct SensitivityTables {
+    dae: Vec<f64>,
+    dan: Vec<f64>,
+    node_shape: Vec<f64>,
+    face_shape: Vec<f64>,
+}
+
+/// `v` as `n` zeros (its capacity reused).
+fn zeroed(v: &mut Vec<f64>, n: usize) {
+    v.clear();
+    v.resize(n, 0.0);
 }

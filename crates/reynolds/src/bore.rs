@@ -41,18 +41,13 @@ impl Bore {
             return 0.0;
         }
         let (lo, hi, sign) = if a < b { (a, b, 1.0) } else { (b, a, -1.0) };
-        // The trapezoid rule is exact on each piece between breakpoints.
-        let mut knots: Vec<f64> = vec![lo];
-        knots.extend(
-            self.table
-                .iter()
-                .map(|&(z, _)| z)
-                .filter(|&z| z > lo && z < hi),
-        );
-        knots.push(hi);
-        let sum: f64 = knots
-            .windows(2)
-            .map(|w| 0.5 * (w[1] - w[0]) * (self.deviation(w[0]) + self.deviation(w[1])))
+        // The trapezoid rule is exact on each piece between breakpoints; the knots `lo`, the
+        // breakpoints inside, `hi` are walked in pairs (no list of them is built).
+        let inside = self.breakpoints().filter(|&z| z > lo && z < hi);
+        let sum: f64 = inside
+            .chain(std::iter::once(hi))
+            .scan(lo, |prev, z| Some((std::mem::replace(prev, z), z)))
+            .map(|(z0, z1)| 0.5 * (z1 - z0) * (self.deviation(z0) + self.deviation(z1)))
             .sum();
         sign * sum
     }

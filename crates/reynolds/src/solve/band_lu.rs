@@ -29,6 +29,10 @@ pub struct BandLu {
     a: Vec<f64>,
     piv: Vec<usize>,
     factorized: bool,
+    /// Scratch reused from call to call: each column's largest entry (`factorize`) and a
+    /// right-hand side in the band's numbering (the solves, when `pos` permutes).
+    col_scale: Vec<f64>,
+    permuted: Vec<f64>,
 }
 
 impl BandLu {
@@ -59,6 +63,8 @@ impl BandLu {
             a: vec![0.0; n * w],
             piv: vec![0; n],
             factorized: false,
+            col_scale: vec![0.0; n],
+            permuted: vec![0.0; n],
         })
     }
 
@@ -109,7 +115,9 @@ impl BandLu {
         }
         // The unknowns have different units (pressure, oil content): judge each pivot
         // against its own column.
-        let mut col_scale = vec![0.0_f64; n];
+        let mut col_scale = std::mem::take(&mut self.col_scale);
+        col_scale.clear();
+        col_scale.resize(n, 0.0);
         for r in 0..n {
             for col in r.saturating_sub(b)..=(r + b).min(n - 1) {
                 col_scale[col] = col_scale[col].max(self.a[self.at(r, col)].abs());
@@ -130,6 +138,7 @@ impl BandLu {
                 }
             }
             if !(best > 1e-300 && best > 1e-14 * col_scale[c]) {
+                self.col_scale = col_scale;
                 return Err(Error::LinearAlgebra(format!(
                     "the mass-conserving film matrix is singular at unknown {c} (a cavity with \
                      neither sliding nor a time step to carry its oil?)"
@@ -167,6 +176,7 @@ impl BandLu {
                 self.ext[r] = self.ext[r].max(hi);
             }
         }
+        self.col_scale = col_scale;
         self.factorized = true;
         Ok(())
     }
@@ -205,13 +215,15 @@ impl BandLu {
         super::check_solve(self.factorized, self.n, len)
     }
 
-    /// `substitute` in the callers' numbering.
-    fn solve_permuted(&self, x: &mut [f64]) {
+    /// `substitute` in the callers' numbering (through the reused `permuted` when the band
+    /// numbering is not theirs: nothing allocated per solve).
+    fn solve_permuted(&mut self, x: &mut [f64]) {
         if self.identity {
             self.substitute(x);
             return;
         }
-        let mut y = vec![0.0; self.n];
+        let mut y = std::mem::take(&mut self.permuted);
+        y.resize(self.n, 0.0);
         for (u, &p) in self.pos.iter().enumerate() {
             y[p] = x[u];
         }
@@ -219,17 +231,18 @@ impl BandLu {
         for (u, &p) in self.pos.iter().enumerate() {
             x[u] = y[p];
         }
+        self.permuted = y;
     }
 
     /// Solves `A x = rhs` in place.
-    pub fn solve_in_place(&self, rhs: &mut [f64]) -> Result<()> {
+    pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> Result<()> {
         self.check(rhs.len())?;
         self.solve_permuted(rhs);
         Ok(())
     }
 
     /// Solves several right-hand sides, one after another.
-    pub fn solve_many(&self, rhs: &mut [Vec<f64>]) -> Result<()> {
+    pub fn solve_many(&mut self, rhs: &mut [Vec<f64>]) -> Result<()> {
         for c in rhs.iter() {
             self.check(c.len())?;
         }
@@ -273,6 +286,65 @@ mod tests {
         for r in 0..n {
             let ax: f64 = (0..n).map(|c| dense[r][c] * x[c]).sum();
             assert!((ax - y[r]).abs() < 1e-10, "row {r}: {ax} vs {}", y[r]);
+        }
+    }
+
+    /// The z-major numbering (a long band: `n_z − 2 > n_theta/2 + 1`), which the solves
+    /// permute through their reused scratch: a random non-symmetric 5-point matrix on the
+    /// grid's neighbours against its own product, twice (the scratch of the first solve
+    /// reused by the second and by `solve_many`).
+    #[test]
+    fn band_lu_solves_in_the_z_major_numbering() {
+        let g = Grid::new(8, 14).unwrap(); // n_half = 5 < n_z − 2 = 12: permuted
+        assert!(BandLu::half_width(g) < g.n_z - 2);
+        let (n, m, nzi) = (g.n_unknowns(), g.n_half(), g.n_z - 2);
+        let mut lu = BandLu::new(g).unwrap();
+        let mut dense = vec![vec![0.0; n]; n];
+        let mut seed = 977u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        for u in 0..n {
+            let (i, jj) = (u / nzi, u % nzi);
+            let mut nb = vec![u];
+            if i > 0 {
+                nb.push(u - nzi);
+            }
+            if i + 1 < m {
+                nb.push(u + nzi);
+            }
+            if jj > 0 {
+                nb.push(u - 1);
+            }
+            if jj + 1 < nzi {
+                nb.push(u + 1);
+            }
+            for c in nb {
+                let v = rnd();
+                dense[u][c] += v;
+                lu.add(u, c, v);
+            }
+        }
+        lu.factorize().unwrap();
+        let residual = |x: &[f64], y: &[f64]| {
+            (0..n)
+                .map(|r| ((0..n).map(|c| dense[r][c] * x[c]).sum::<f64>() - y[r]).abs())
+                .fold(0.0, f64::max)
+        };
+        for shift in [0.0, 1.0] {
+            let y: Vec<f64> = (0..n).map(|k| (k as f64 * 0.37 + shift).sin()).collect();
+            let mut x = y.clone();
+            lu.solve_in_place(&mut x).unwrap();
+            // Round-off of a 60-unknown elimination of O(1) entries: 2.1e-15 and 3.7e-15
+            // measured, 2e-14 leaves a margin of about 5.
+            assert!(residual(&x, &y) < 2e-14, "{}", residual(&x, &y));
+            let mut cols = vec![y.clone(), y.iter().map(|v| -v).collect()];
+            lu.solve_many(&mut cols).unwrap();
+            assert_eq!(cols[0], x, "solve_many and solve_in_place differ");
+            assert!(residual(&cols[1], &y.iter().map(|v| -v).collect::<Vec<_>>()) < 2e-14);
         }
     }
 }

@@ -140,6 +140,7 @@ impl Stepper {
             scratch,
             f,
             flags,
+            tangent,
             ..
         } = ws;
         let (st, w) = (&*st, &*w);
@@ -179,7 +180,7 @@ impl Stepper {
                 if self.tangent.is_some() {
                     let (_, d) = resp.eval(v, &mut scratch.0, &mut scratch.1);
                     let jac = motion.jacobian(d);
-                    let fe = self.film_position_derivative(model, st, film, w, p, gas)?;
+                    let fe = self.film_position_derivative(model, st, film, w, p, gas, tangent)?;
                     self.advance_tangent(motion, &jac, fe, s.dt);
                 }
                 break;

@@ -2,6 +2,7 @@
 //! product of the steps' Jacobians (docs/theory.md, "Settling the orbit").
 
 use super::*;
+use crate::assemble::SensitivityTables;
 
 /// The columns of the tangent a `jfo` step carries: the two position columns
 /// `∂/∂(e_t, e_b)`, the cycle map's Jacobian with the rates held (all the settling reads).
@@ -26,11 +27,44 @@ pub(super) struct JfoStep<'a> {
     pub(super) dt: f64,
 }
 
+/// The buffers of `film_position_derivative`, sized once for the grid (in the step's
+/// workspace): a tracked superposed step allocates nothing after the first.
+#[derive(Debug)]
+pub(super) struct TangentBuffers {
+    /// The two sensitivity sources (half-ring node fields) and their tables.
+    sources: [Vec<f64>; 2],
+    tables: SensitivityTables,
+    /// Their right-hand sides, solved in place (unknown numbering).
+    cols: [Vec<f64>; 2],
+    /// The held nodes' values in the sensitivity's right-hand side: zeros.
+    zeros: Vec<f64>,
+    /// The load field of the step's pressure, its flags, and one scattered sensitivity.
+    p_load: Vec<f64>,
+    flags: Vec<bool>,
+    dp: Vec<f64>,
+}
+
+impl TangentBuffers {
+    pub(super) fn new(grid: Grid) -> Self {
+        let (n, u) = (grid.half_nodes(), grid.n_unknowns());
+        Self {
+            sources: [vec![0.0; n], vec![0.0; n]],
+            tables: SensitivityTables::default(),
+            cols: [vec![0.0; u], vec![0.0; u]],
+            zeros: vec![0.0; n],
+            p_load: vec![0.0; n],
+            flags: vec![false; n],
+            dp: vec![0.0; n],
+        }
+    }
+}
+
 impl Stepper {
     /// `∂[F_h, M_h, F_f, M_f]/∂(e_t, e_b)` of the step's film (and contact) at fixed
     /// velocities: two more solves with the step's factorisation (docs/theory.md,
-    /// "Settling the orbit"). `p` is the linear (or held-set) field of the step's final
-    /// set of held nodes.
+    /// "Settling the orbit"), in the buffers of `buf`. `p` is the linear (or held-set)
+    /// field of the step's final set of held nodes.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn film_position_derivative(
         &mut self,
         model: Superposed,
@@ -39,27 +73,34 @@ impl Stepper {
         w: &LoadWeights,
         p: &[f64],
         gas: &[f64],
+        buf: &mut TangentBuffers,
     ) -> Result<[[f64; 4]; 2]> {
-        let n = self.grid.half_nodes();
-        let zeros = vec![0.0; n];
+        let TangentBuffers {
+            sources,
+            tables,
+            cols,
+            zeros,
+            p_load,
+            flags,
+            dp,
+        } = buf;
         let held = self.held.iter().any(|&h| h).then_some(self.held.as_slice());
-        let sources = st.position_sensitivities(film, p);
-        let mut cols: Vec<Vec<f64>> = sources
-            .iter()
-            .map(|r| solve::rhs(st, r, 0.0, 0.0, held.map(|h| (h, zeros.as_slice()))))
-            .collect();
+        st.position_sensitivities_into(film, p, tables, sources);
+        for (col, r) in cols.iter_mut().zip(sources.iter()) {
+            col.resize(self.grid.n_unknowns(), 0.0);
+            solve::rhs_into(st, r, 0.0, 0.0, held.map(|h| (h, zeros.as_slice())), col);
+        }
         self.factor
             .as_mut()
             .ok_or_else(|| Error::Internal("a superposed step without a factorisation".into()))?
-            .solve_many(&mut cols)?;
-        let (mut p_load, mut flags) = (vec![0.0; n], vec![false; n]);
-        model.load_field(p, gas, &self.held, &mut p_load, &mut flags);
+            .solve_many(&mut cols[..])?;
+        model.load_field(p, gas, &self.held, p_load, flags);
         let mut out = [[0.0; 4]; 2];
         for (wi, col) in cols.iter().enumerate() {
-            let mut dp = solve::scatter(self.grid, col, 0.0, 0.0);
-            model.mask_sensitivity(p, gas, &mut dp);
-            let a = w.linear(&dp);
-            let b = LoadWeights::position_derivative(st, film, &p_load, wi);
+            solve::scatter_into(self.grid, col, 0.0, 0.0, dp);
+            model.mask_sensitivity(p, gas, dp);
+            let a = w.linear(dp);
+            let b = LoadWeights::position_derivative(st, film, p_load, wi);
             let c = self
                 .asperity
                 .map(|asp| asp.loads_derivative(film, st, wi))
@@ -146,9 +187,9 @@ impl Stepper {
                     let (cos, cos2) = (s.st.cos[i], s.st.cos2[i]);
                     for j in 0..nz {
                         let (k, z) = (g.node(i, j), j as f64 * dz);
-                        let theta = s.m0[k] / film.film_cos(cos, cos2, z);
+                        let fill = s.m0[k] / film.film_cos(cos, cos2, z);
                         for (w, x) in d[k].iter_mut().take(2).enumerate() {
-                            *x = -theta * shape(w, z) * cos;
+                            *x = -fill * shape(w, z) * cos;
                         }
                     }
                 }

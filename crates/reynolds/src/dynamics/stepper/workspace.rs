@@ -1,6 +1,8 @@
 //! The step's workspace: the buffers a step fills, sized once for the grid and reused from
-//! step to step, so that a step of the superposed models allocates nothing after the first.
+//! step to step, so that a step of the superposed models allocates nothing after the first,
+//! with or without the tangent.
 
+use super::tangent::TangentBuffers;
 use super::*;
 use crate::solve::PartsBuffers;
 
@@ -24,6 +26,8 @@ pub(super) struct Workspace {
     /// field, so two are kept here for it to come back to (`take_load`, `give_back`).
     p_load: [Vec<f64>; 2],
     pub(super) flags: Vec<bool>,
+    /// The tangent's position derivative (`Stepper::film_position_derivative`).
+    pub(super) tangent: TangentBuffers,
 }
 
 impl Workspace {
@@ -41,6 +45,7 @@ impl Workspace {
             f: vec![0.0; n],
             p_load: [vec![0.0; n], vec![0.0; n]],
             flags: vec![false; n],
+            tangent: TangentBuffers::new(grid),
         }
     }
 
