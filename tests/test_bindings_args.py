@@ -3,8 +3,10 @@ Newton ends at the round-off of its forces instead of failing on a tolerance."""
 
 from __future__ import annotations
 
+import ast
 import math
 import warnings
+from pathlib import Path
 
 import pytest
 
@@ -64,6 +66,10 @@ def test_jfo_with_sor_is_refused_at_construction() -> None:
 def test_the_classes_document_themselves() -> None:
     assert _core.FilmSolver.__doc__ and "cavitation" in _core.FilmSolver.__doc__
     assert _core.Stepper.__doc__ and "caps" not in _core.Stepper.__doc__
+    # FilmSolver's runtime docstring is the stub's (the words; the lines break otherwise).
+    stub = ast.parse((Path(_core.__file__).parent / "_core.pyi").read_text(encoding="utf-8"))
+    (cls,) = [c for c in stub.body if isinstance(c, ast.ClassDef) and c.name == "FilmSolver"]
+    assert (ast.get_docstring(cls) or "").split() == _core.FilmSolver.__doc__.split()
 
 
 @pytest.mark.parametrize("f", [1.0, 0.5, 0.0])

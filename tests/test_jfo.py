@@ -87,16 +87,16 @@ def test_content_round_trip_and_errors() -> None:
     s.run(**first)  # type: ignore[arg-type]
     got = s.content()
     assert got is not None
-    theta, band = got
-    assert theta.shape == (24, 8) and 0.0 <= theta.min() <= theta.max() <= 1.0
+    fill, band = got
+    assert fill.shape == (24, 8) and 0.0 <= fill.min() <= fill.max() <= 1.0
     assert band == pytest.approx(float(first["band_end"][-1]))  # type: ignore[index]
-    s.set_content(theta, band)
+    s.set_content(fill, band)
     again = s.content()
     assert again is not None
-    np.testing.assert_allclose(again[0], theta, atol=1e-15)
+    np.testing.assert_allclose(again[0], fill, atol=1e-15)
     with pytest.raises(pistondyn.CaseError, match="content"):
-        s.set_content(theta[:, :4], band)
-    bad = theta.copy()
+        s.set_content(fill[:, :4], band)
+    bad = fill.copy()
     bad[1, 3] = 0.5 * bad[1, 3]
     with pytest.raises(pistondyn.CaseError, match="even in θ"):
         s.set_content(bad, band)
@@ -208,14 +208,14 @@ def test_steady_split_solves_at_288x96_and_converges_at_the_expected_order() -> 
             return_pressure=True, **FINE_STATE
         )
         assert r.pressure is not None and r.content is not None
-        p, theta = r.pressure, r.content
+        p, fill = r.pressure, r.content
         p_cav = FINE_STATE["p_bottom"]
-        cavitated = theta < 1.0
+        cavitated = fill < 1.0
         assert 0.3 < np.mean(cavitated[:, 1:-1]) < 0.5
         # The complementarity of the mass-conserving film, exactly: the cavity sits at
         # the cavity pressure, the full film above it.
         assert np.all(p[cavitated] == p_cav) and np.all(p >= p_cav)
-        assert np.all((theta > 0.0) & (theta <= 1.0))
+        assert np.all((fill > 0.0) & (fill <= 1.0))
         # The lateral force from the returned pressure by this test's own quadrature
         # (trapezoid in z, the periodic rectangle rule in θ): round-off (achieved 3e-16).
         th = 2 * np.pi * np.arange(n_theta) / n_theta

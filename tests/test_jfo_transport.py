@@ -61,14 +61,14 @@ def slider_cavity_error(transport: str, n_z: int) -> tuple[float, float, float, 
         content_transport=transport,  # type: ignore[arg-type]
     )
     assert sol.content is not None and sol.mass_residual is not None
-    theta = sol.content[0]
+    fill = sol.content[0]
     z = np.linspace(0.0, L, n_z)
-    cav = np.flatnonzero(theta[1:-1] < 1.0) + 1
+    cav = np.flatnonzero(fill[1:-1] < 1.0) + 1
     first, last = int(cav[0]), int(cav[-1])
     quarter = (last - first) // 4
     mid = np.arange(first + quarter, last - quarter + 1)
     exact = 2 * q / (u * (C + np.interp(z[mid], zt, dt)))
-    err = float(np.max(np.abs(theta[mid] - exact)))
+    err = float(np.max(np.abs(fill[mid] - exact)))
     return (
         err,
         float(np.min(sol.content)),
@@ -153,8 +153,8 @@ def test_oil_balance_and_bounds_over_a_cycle() -> None:
             outs.append(s.run(**chunk))  # type: ignore[arg-type]
             content = s.content()
             assert content is not None
-            theta = content[0]
-            assert float(np.min(theta)) >= 0.0 and float(np.max(theta)) <= 1.0
+            fill = content[0]
+            assert float(np.min(fill)) >= 0.0 and float(np.max(fill)) <= 1.0
         out = {key: np.concatenate([o[key] for o in outs]) for key in outs[0]}
         amplitude = float(np.max(np.abs(out["leakage"])))
         worst = float(np.max(np.abs(out["mass_residual"]))) / amplitude

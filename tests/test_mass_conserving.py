@@ -236,9 +236,9 @@ def test_the_content_is_slaved_to_the_orbit(first_cycle: StepperCycle) -> None:
     # own (it carries it, and checks that it repeats).
     cmap = CaseMap(jfo())
     assert first_cycle.end_content is not None
-    theta, band = first_cycle.end_content
-    assert np.all(theta > 1 - 1e-12)
-    content = (np.full_like(theta, 0.95), band)
+    fill, band = first_cycle.end_content
+    assert np.all(fill > 1 - 1e-12)
+    content = (np.full_like(fill, 0.95), band)
     state = first_cycle.end
     deficits = []
     for _ in range(4):

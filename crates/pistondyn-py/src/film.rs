@@ -67,11 +67,23 @@ pub fn count(name: &'static str, v: i64) -> PyResult<usize> {
     })
 }
 
-/// The Reynolds film at one instant on an `n_theta × n_z` node grid over the wetted band,
-/// with a cavitation model (`none`, `gumbel`, `reynolds`, `jfo`) and a factorisation
-/// (`solver`: `auto`, `direct`, `banded`, `sor`; `jfo` factorises its band LU: `auto` or
-/// `banded`). `solve` returns a
-/// `FilmSolution` (see `pistondyn/_core.pyi`).
+/// Reynolds film solver on an ``n_theta × n_z`` node grid over the wetted band.
+///
+/// ``cavitation``: ``"none"`` (full film), ``"gumbel"`` (the default, as in ``Stepper``
+/// and the case: clamp to the gas line after the linear solve), ``"reynolds"``
+/// (Swift–Stieber complementarity) or ``"jfo"`` (mass-conserving: pressure and oil
+/// content, cavity at a constant pressure).
+/// ``solver`` (the factorisation, as ``Stepper``'s and ``numerics.solver``): ``"auto"``
+/// (``"banded"`` up to ``n_z = 26``, ``"direct"`` beyond),
+/// ``"direct"`` (faer sparse Cholesky; the symbolic factorisation is done once per
+/// solver), ``"banded"`` (band Cholesky of the same system, faster on short bands) or
+/// ``"sor"`` (red–black SOR with relaxation ``omega``, default the concentric-film optimum,
+/// stopping when the estimated error is below ``tol`` times the largest gauge pressure).
+/// ``n_theta`` must be even and >= 8, ``n_z`` >= 4; a grid whose factorisation would need
+/// more than 4.3 GB is refused (``CaseError``). ``"jfo"`` always factorises its band LU:
+/// ``"auto"`` and ``"banded"`` name it (``solver`` then reads ``"banded"``), ``"direct"``
+/// and ``"sor"`` would be ignored and are refused here (``CaseError`` naming ``solver``).
+/// Long solves honour Ctrl-C.
 #[pyclass(name = "FilmSolver", module = "pistondyn._core")]
 pub struct PyFilmSolver {
     inner: reynolds::FilmSolver,

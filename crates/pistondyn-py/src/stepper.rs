@@ -280,18 +280,19 @@ impl PyStepper {
         Ok(Some(PyArray2::from_owned_array(py, arr)))
     }
 
-    /// The `jfo` oil fractions θ ``(n_theta, n_z)`` at the current positions and the band
+    /// The `jfo` oil fractions ``(n_theta, n_z)`` at the current positions and the band
     /// they live on (m), or `None` before the first `jfo` step.
     fn content<'py>(&self, py: Python<'py>) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, f64)>> {
-        let Some((theta, band_end)) = self.inner.content() else {
+        let Some((fill, band_end)) = self.inner.content() else {
             return Ok(None);
         };
         let g = self.inner.grid();
-        let arr = Array2::from_shape_vec((g.n_theta, g.n_z), g.mirror(&theta)).map_err(internal)?;
+        let arr = Array2::from_shape_vec((g.n_theta, g.n_z), g.mirror(&fill)).map_err(internal)?;
         Ok(Some((PyArray2::from_owned_array(py, arr), band_end)))
     }
 
-    /// Sets the `jfo` oil fractions θ ``(n_theta, n_z)`` on the band `band_end` (m).
+    /// Sets the `jfo` oil fractions ``(n_theta, n_z)`` on the band `band_end` (m).
+    // `theta` is the Python argument's name (`_core.pyi`), kept: the oil fractions.
     fn set_content(&mut self, theta: PyReadonlyArray2<'_, f64>, band_end: f64) -> PyResult<()> {
         let half = crate::film::half_ring(self.inner.grid(), &theta, "content")?;
         self.inner.set_content(&half, band_end).map_err(to_py)

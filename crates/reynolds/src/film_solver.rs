@@ -37,7 +37,7 @@ pub struct FilmSolution {
 /// The oil of a mass-conserving film solve. SI units.
 #[derive(Debug, Clone)]
 pub struct OilContent {
-    /// Oil fraction `θ` after the solve, full-ring node field (`i·n_z + j`).
+    /// Oil fraction (the fill `m/h`) after the solve, full-ring node field (`i·n_z + j`).
     pub content: Vec<f64>,
     /// Oil in the band's interior cells (m³).
     pub oil_volume: f64,
@@ -241,7 +241,7 @@ impl FilmSolver {
         all_finite("the film equation's coefficients", &st.diag)?;
         let p_cav = jfo.cavity_pressure_for(input.p_top, input.p_bottom)?;
         let start = match content {
-            Some(theta) => Content::from_fractions(&st, input, theta)?,
+            Some(fill) => Content::from_fractions(&st, input, fill)?,
             None => Content::flooded(&st, input),
         };
         // A steady film from a flooded band: start from the split of the same film on the
@@ -278,7 +278,7 @@ impl FilmSolver {
             }
             None => q_top - q_bottom,
         };
-        let theta: Vec<f64> = m_new
+        let fill: Vec<f64> = m_new
             .iter()
             .zip(&h_new)
             .map(|(m, h)| (m / h).min(1.0))
@@ -321,7 +321,7 @@ impl FilmSolver {
             iterations,
             residual: 0.0,
             oil: Some(OilContent {
-                content: grid.mirror(&theta),
+                content: grid.mirror(&fill),
                 oil_volume,
                 mass_residual,
                 face_flows: (q_top, q_bottom),

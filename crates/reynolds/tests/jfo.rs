@@ -138,7 +138,7 @@ fn the_remap_conserves_oil_on_a_profiled_gap() {
         ),
         ("barrel 1 µm", barrel(1e-6, 13.75e-3, 40), barrel_kinks),
     ];
-    let theta0 = 0.8;
+    let fill0 = 0.8;
     for (name, profile, kinks) in profiles {
         for (old, new) in [(19e-3, 20.3e-3), (20.3e-3, 19.1e-3), (21.9e-3, 14e-3)] {
             let at = |band: f64| FilmInput {
@@ -195,7 +195,7 @@ fn the_remap_conserves_oil_on_a_profiled_gap() {
                 for j in 1..nz - 1 {
                     let zc = j as f64 * dz_o;
                     m0[grid.node(i, j)] =
-                        theta0 * integral(i, zc - 0.5 * dz_o, zc + 0.5 * dz_o) / dz_o;
+                        fill0 * integral(i, zc - 0.5 * dz_o, zc + 0.5 * dz_o) / dz_o;
                 }
             }
             let mut content = Content {
@@ -204,12 +204,12 @@ fn the_remap_conserves_oil_on_a_profiled_gap() {
                 pair: None,
                 previous: None,
             };
-            jfo::remap(&st, &target, &mut content, &model(theta0));
+            jfo::remap(&st, &target, &mut content, &model(fill0));
             let mut worst: f64 = 0.0;
             for i in 0..grid.n_half() {
                 for j in 1..nz - 1 {
                     let zc = j as f64 * dz_n;
-                    let want = theta0 * integral(i, zc - 0.5 * dz_n, zc + 0.5 * dz_n) / dz_n;
+                    let want = fill0 * integral(i, zc - 0.5 * dz_n, zc + 0.5 * dz_n) / dz_n;
                     worst = worst.max(rel(content.m[grid.node(i, j)], want));
                 }
             }
@@ -971,7 +971,7 @@ mod tangent {
             st.track_tangent(track);
             st.set_state(s0).unwrap();
             match content {
-                Some((theta, band)) => st.set_content(theta, *band).unwrap(),
+                Some((fill, band)) => st.set_content(fill, *band).unwrap(),
                 None => st.reset_content(),
             }
             let out = st.run(&self.run).unwrap();

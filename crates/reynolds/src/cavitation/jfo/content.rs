@@ -24,7 +24,7 @@ pub struct Content {
 }
 
 impl Content {
-    /// A flooded band (`θ = 1`) for the film `input`.
+    /// A flooded band (fill 1) for the film `input`.
     pub fn flooded(st: &Stencil, input: &FilmInput) -> Self {
         Self {
             m: node_film(st, input),
@@ -34,24 +34,24 @@ impl Content {
         }
     }
 
-    /// From oil fractions `theta` (half-ring node field) and the film `input`.
-    pub fn from_fractions(st: &Stencil, input: &FilmInput, theta: &[f64]) -> Result<Self> {
+    /// From oil fractions `fill` (half-ring node field) and the film `input`.
+    pub fn from_fractions(st: &Stencil, input: &FilmInput, fill: &[f64]) -> Result<Self> {
         let g = st.grid;
-        if theta.len() != g.half_nodes() {
+        if fill.len() != g.half_nodes() {
             return Err(invalid(
                 "content",
-                theta.len(),
+                fill.len(),
                 &format!("must have {} half-ring entries", g.half_nodes()),
             ));
         }
-        if let Some(bad) = theta
+        if let Some(bad) = fill
             .iter()
             .find(|t| !(t.is_finite() && (0.0..=1.0).contains(*t)))
         {
             return Err(invalid("content", bad, "oil fractions must lie in [0, 1]"));
         }
         let h = node_film(st, input);
-        let m: Vec<f64> = h.iter().zip(theta).map(|(h, t)| h * t).collect();
+        let m: Vec<f64> = h.iter().zip(fill).map(|(h, f)| h * f).collect();
         Ok(Self {
             m,
             band_end: input.band_end,
@@ -60,7 +60,7 @@ impl Content {
         })
     }
 
-    /// Oil fractions `θ = m/h` for the film `input` (the positions the content belongs to).
+    /// Oil fractions (fills `m/h`) for the film `input` (the positions the content belongs to).
     pub fn fractions(&self, st: &Stencil, input: &FilmInput) -> Vec<f64> {
         let h = node_film(st, input);
         self.m

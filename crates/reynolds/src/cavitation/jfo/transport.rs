@@ -117,7 +117,7 @@ impl Problem<'_> {
         let g = self.grid();
         let nf = g.n_z - 1;
         let lin = self.lin.borrow();
-        let dtheta = -self.r_ref / self.h[g.node(i, j)];
+        let dfill = -self.r_ref / self.h[g.node(i, j)];
         let mut out = Vec::with_capacity(4);
         for f in j.saturating_sub(2)..(j + 2).min(nf) {
             let (d, u, uu) = self.face_nodes(f);
@@ -135,7 +135,7 @@ impl Problem<'_> {
                 x += der[2];
             }
             if x != 0.0 {
-                out.push((f, x * dtheta));
+                out.push((f, x * dfill));
             }
         }
         out

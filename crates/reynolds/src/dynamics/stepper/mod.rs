@@ -246,8 +246,9 @@ impl Stepper {
         }
     }
 
-    /// The `jfo` oil fractions `θ` at the current positions (half-ring node field) and the
-    /// band they live on; `None` before the first `jfo` step (the band is then flooded).
+    /// The `jfo` oil fractions (fills `m/h`) at the current positions (half-ring node
+    /// field) and the band they live on; `None` before the first `jfo` step (the band is
+    /// then flooded).
     pub fn content(&self) -> Option<(Vec<f64>, f64)> {
         let c = self.content.as_ref()?;
         let film = self.film_at(&self.state, c.band_end);
@@ -257,7 +258,7 @@ impl Stepper {
 
     /// Sets the `jfo` oil fractions (half-ring node field, in `[0, 1]`) on the band
     /// `band_end` at the current positions.
-    pub fn set_content(&mut self, theta: &[f64], band_end: f64) -> Result<()> {
+    pub fn set_content(&mut self, fill: &[f64], band_end: f64) -> Result<()> {
         positive("band_end", band_end)?;
         if band_end > self.params.length * (1.0 + 1e-12) {
             return Err(invalid(
@@ -268,12 +269,12 @@ impl Stepper {
         }
         let film = self.film_at(&self.state, band_end);
         let st = Stencil::new(self.grid, &film);
-        self.content = Some(Content::from_fractions(&st, &film, theta)?);
+        self.content = Some(Content::from_fractions(&st, &film, fill)?);
         self.content_tangent = None;
         Ok(())
     }
 
-    /// Floods the band again (`θ = 1`) at the next step.
+    /// Floods the band again (fill 1) at the next step.
     pub fn reset_content(&mut self) {
         self.content = None;
         self.content_tangent = None;
