@@ -347,6 +347,11 @@ class Stepper:
     def set_content(self, theta: npt.NDArray[np.float64], band_end: float) -> None:
         """Set the ``jfo`` oil fractions (``(n_theta, n_z)``, even in θ, in [0, 1]) on the band
         ``band_end`` (m) at the current positions."""
+    def set_position(self, *, band_end: float, displacement: float | None = None) -> None:
+        """Where the piston was before the next step: ``displacement`` the crown's
+        displacement from TDC (m; ``None``: unknown, the first step then sweeps with
+        ``U Δt``) and ``band_end`` the band's lower end below the crown (m). Without it a
+        run starts from where the last step ended (also after a failed run)."""
     def reset_content(self) -> None:
         """Flood the band again at the next step."""
     def bore_film(self) -> dict[str, Any] | None:

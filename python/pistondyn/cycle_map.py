@@ -147,7 +147,7 @@ def make_stepper(case: Case) -> _core.Stepper:
     }
     stepper = _core.Stepper(**kwargs)
     if case.oil.supply == "bore_film":
-        set_dry_bore(stepper, case)
+        set_bore(stepper, case)
     return stepper
 
 
@@ -158,7 +158,7 @@ def bore_cells(case: Case) -> int:
     return max(1, round(case.bore.length / dz))
 
 
-def set_dry_bore(stepper: _core.Stepper, case: Case, bore: Bore | None = None) -> None:
+def set_bore(stepper: _core.Stepper, case: Case, bore: Bore | None = None) -> None:
     """Give ``stepper`` the oil on the bore ``bore`` (``None``: the case's start,
     ``oil.bore_start_film`` on the bore below the skirt, which a cycle starts at TDC: the
     cells the skirt covers there, ``[0, L]``, are bare)."""
@@ -230,19 +230,11 @@ class CaseMap:
         bore: Bore | None = None,
     ) -> dict[str, Array]:
         """Set ``state`` (and for ``jfo`` the oil ``content`` at its positions; ``None``:
-        flooded; with the bore film the oil on the bore ``bore``, ``None``: dry) and run the
-        first ``steps`` crank steps (default: the cycle)."""
-        self._check_start(state)
+        flooded; with the bore film the oil on the bore ``bore``, ``None``: the case's start)
+        and run the first ``steps`` crank steps (default: the cycle)."""
+        self.start(state, content, bore)
         k = self.steps if steps is None else steps
         d = self.drive
-        self.stepper.set_state(*state)
-        if self.jfo:
-            if content is None:
-                self.stepper.reset_content()
-            else:
-                self.stepper.set_content(content[0], content[1])
-        if self.bore_film:
-            set_dry_bore(self.stepper, self.case, bore)
         return self.stepper.run(
             crank_angle=self.phi[:k],
             dt=self.dt,
@@ -254,6 +246,26 @@ class CaseMap:
             tan_beta=d.motion.tan_beta[:k],
             displacement=d.motion.displacement[:k],
         )
+
+    def start(self, state: State, content: Content | None = None, bore: Bore | None = None) -> None:
+        """Set the stepper to the start of a cycle: ``state``, the piston at TDC, then for
+        ``jfo`` the oil ``content`` at its positions (``None``: flooded), then with the bore
+        film the oil on the bore ``bore`` (``None``: the case's start)."""
+        self._check_start(state)
+        d = self.drive
+        self.stepper.set_state(*state)
+        # Every cycle starts at TDC, where the last crank step ends: not where the last
+        # (possibly failed) run stopped.
+        self.stepper.set_position(
+            band_end=float(d.band_end[-1]), displacement=float(d.motion.displacement[-1])
+        )
+        if self.jfo:
+            if content is None:
+                self.stepper.reset_content()
+            else:
+                self.stepper.set_content(content[0], content[1])
+        if self.bore_film:
+            set_bore(self.stepper, self.case, bore)
 
     def __call__(
         self,

@@ -12,7 +12,7 @@ import numpy.typing as npt
 
 from pistondyn import _core
 from pistondyn.case import Case
-from pistondyn.cycle_map import Bore, CaseMap, Content, set_dry_bore
+from pistondyn.cycle_map import Bore, CaseMap, Content
 from pistondyn.errors import CaseError, ResultFileError, StepRangeError
 from pistondyn.settle import State
 
@@ -29,15 +29,7 @@ def _started(
     if start_state is None:
         raise ResultFileError("the result has no start_state (written by an older pistondyn)")
     cmap = CaseMap(case)
-    st = cmap.stepper
-    st.set_state(*start_state)
-    if cmap.jfo:
-        if start_content is None:
-            st.reset_content()
-        else:
-            st.set_content(start_content[0], start_content[1])
-    if cmap.bore_film:
-        set_dry_bore(st, case, start_bore)
+    cmap.start(start_state, start_content, start_bore)
     return cmap
 
 

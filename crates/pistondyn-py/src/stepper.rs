@@ -298,6 +298,17 @@ impl PyStepper {
         self.inner.set_content(&half, band_end).map_err(to_py)
     }
 
+    /// Where the piston was before the next step: ``displacement`` the crown's displacement
+    /// from TDC (m; ``None``: unknown, the first step then sweeps with ``U Δt``) and
+    /// ``band_end`` the band's lower end below the crown (m). Without it a run starts from
+    /// where the last step ended (also after a failed run).
+    #[pyo3(signature = (*, band_end, displacement=None))]
+    fn set_position(&mut self, band_end: f64, displacement: Option<f64>) -> PyResult<()> {
+        self.inner
+            .set_position(displacement, band_end)
+            .map_err(to_py)
+    }
+
     /// Floods the band again at the next step.
     fn reset_content(&mut self) {
         self.inner.reset_content();

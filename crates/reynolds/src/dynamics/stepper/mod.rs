@@ -403,6 +403,23 @@ impl Stepper {
         Ok(())
     }
 
+    /// Where the piston was before the next step: the crown's displacement from TDC (m;
+    /// `None`: unknown, the first step then sweeps with `U Δt`) and the band's lower end
+    /// below the crown (m, capped at the piston's length as a step caps it). A run of
+    /// steps otherwise starts from where the last step ended, also after a failed run.
+    pub fn set_position(&mut self, displacement: Option<f64>, band_end: f64) -> Result<()> {
+        if let Some(x) = displacement {
+            finite("displacement", x)?;
+        }
+        positive("band_end", band_end)?;
+        self.displacement_before = displacement;
+        self.band_end_before = Some(band_end.min(self.params.length));
+        if let Some(x) = displacement {
+            self.crown = x;
+        }
+        Ok(())
+    }
+
     /// The oil film on the bore, if the stepper carries one.
     pub fn bore_film(&self) -> Option<&BoreFilm> {
         self.bore.as_ref()
