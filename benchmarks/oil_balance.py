@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from pistondyn import Case, simulate
+from pistondyn.errors import ContactError
 from pistondyn.units import MIN_FILM, OIL_LEAKAGE
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -103,9 +104,15 @@ def bore_film(supplies: list[float], wet: list[float], grids: list[str], cycles:
                     }
                 )
                 t0 = time.perf_counter()
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore")
-                    r = simulate(case)
+                try:
+                    with warnings.catch_warnings():
+                        warnings.simplefilter("ignore")
+                        r = simulate(case)
+                except ContactError as err:
+                    # The piston reached the bore: where and when, instead of a result.
+                    print(f"| {g} | {f:g} | {w:g} | {err} | | | | | | | | "
+                          f"{time.perf_counter() - t0:.0f} |", flush=True)  # fmt: skip
+                    continue
                 s = r.summary
                 e = r.start_state[:2] if r.start_state is not None else (np.nan, np.nan)
                 print(

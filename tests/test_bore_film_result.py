@@ -215,6 +215,18 @@ def test_the_skirt_leaves_no_oil_where_it_swept_a_dry_bore(bore: Result) -> None
             assert float(np.max(film)) > 0.0  # the crown has left oil behind it
 
 
+def test_the_cells_under_the_skirt_are_bare_over_the_whole_cycle(bore: Result) -> None:
+    # An end takes a cell's oil where it lies (its part outside the skirt), so every cell
+    # the skirt wholly covers holds no oil at any step, up-stroke included (a cell-average
+    # pick-up kept e⁻¹ of it: 37 % of the bore's oil sat under the skirt).
+    h = bore.bore_film_history()
+    for k in range(bore.steps):
+        # Round-off of the open-part shares, on films of order C.
+        assert (
+            float(np.max(np.abs(h.film[k][:, h.covered[k]]))) < 1e-12 * bore.case.piston.clearance
+        ), k
+
+
 def test_the_bore_film_figure(bore: Result) -> None:
     r = bore
     h = r.bore_film_history()

@@ -564,7 +564,7 @@ class Oil(_Section):
         "m",
         "oil film on the bore where the skirt does not cover it at the start, the same "
         "everywhere (oil.supply = 'bore_film'; 0 = a dry bore)",
-        non_negative,
+        within(0.0, 1e-4),
     )
     """The oil on the bore the settling starts from (a start condition, like the start
     state). The settled answer depends on it: the oil the system holds changes only by

@@ -584,8 +584,8 @@ def bore_film_figure(r: Result, history: BoreFilmHistory | None = None) -> Figur
     the band's lower end (``supply_crown``, ``supply_lower``) and the oil carried into the
     cylinder since TDC (mm³, the cycle's total :attr:`Summary.oil_to_cylinder` in the
     legend). The ridges pushed ahead of the ends are oil volumes, not films: not drawn.
-    Under the skirt the maps show the kernel's cell averages, which keep part of the oil
-    the ends swept there (docs/theory.md, "The bore film as a result")."""
+    Under the skirt the maps are bare where the skirt's ends swept the bore (docs/theory.md,
+    "The bore film as a result")."""
     h = r.bore_film_history() if history is None else history
     deg = np.degrees(h.crank_angle)
     step = 360.0 / len(deg)

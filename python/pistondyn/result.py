@@ -975,8 +975,7 @@ class Result:
         skirt covers the bore (``oil.supply = "bore_film"`` only): the cycle rerun from
         :attr:`start_state`, :attr:`start_content` and :attr:`start_bore` step by step
         (the replay reproduces the recorded series bit for bit), the kernel's bore film
-        read after each step (cell averages: under the skirt they keep part of the oil
-        its ends swept, docs/theory.md, "The bore film as a result"). Another supply
+        read after each step (docs/theory.md, "The bore film as a result"). Another supply
         raises :class:`~pistondyn.errors.CaseError`."""
         case = self.case
         if case.oil.supply != "bore_film":
