@@ -12,10 +12,10 @@ bore").
 reliefs, a fixed band (``bore.length = 0.05``: the skirt never leaves the bore) and a 1 µm
 barrel; per case the largest per-step oil-balance residual over the flow amplitude
 (``Summary.mass_residual_ratio``) and the settled cycle's mean crown inflow and leakage.
-``bore_film``: the default case with ``numerics.cavitation = "jfo"``, ``oil.supply =
-"bore_film"``, from the centre, for each grid (``--grid``, 24x8), ``oil.crankcase_supply``
-(``--crankcase``, 1, 0.5, 0.2) and start film on the bore (``--wet``, in C; 0, dry), at most
-``--cycles`` (2000): verdict, power, leakage, minimum film, largest e/C, the eccentricities
+``bore_film``: the default case (or ``--base FILE``) with ``numerics.cavitation = "jfo"``,
+``oil.supply = "bore_film"``, from the centre, for each grid (``--grid``, 24x8),
+``oil.crankcase_supply`` (``--crankcase``, 1, 0.5, 0.2) and start film on the bore
+(``--wet``, in C; 0, dry), at most ``--cycles`` (2000): verdict, power, leakage, minimum film, largest e/C, the eccentricities
 the last cycle started from, the oil carried into the cylinder and supplied by the crankcase
 over the last cycle.
 """
@@ -81,19 +81,21 @@ def remap() -> None:
         )
 
 
-def bore_film(supplies: list[float], wet: list[float], grids: list[str], cycles: int) -> None:
+def bore_film(
+    supplies: list[float], wet: list[float], grids: list[str], cycles: int, base: Case
+) -> None:
     print(
         "| grid | crankcase_supply | start film (C) | status (cycles) | power W | leakage cm³/h | "
         "h_min µm | max e/C | e at the cycle start (crown, skirt) C | into the cylinder mm³ | "
         "from the crankcase mm³ | wall s |"
     )
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
-    c = Case().piston.clearance
+    c = base.piston.clearance
     for g in grids:
         nt, nz = (int(v) for v in g.split("x"))
         for f in supplies:
             for w in wet:
-                case = Case().replace(
+                case = base.replace(
                     {
                         **grid(nt, nz),
                         "numerics.cavitation": "jfo",
@@ -132,6 +134,7 @@ def main() -> None:
     ap.add_argument("--wet", default="0", metavar="W,W,...", help="start film on the bore (C)")
     ap.add_argument("--grid", default="24x8", metavar="NxM,...")
     ap.add_argument("--cycles", type=int, default=2000)
+    ap.add_argument("--base", type=Path, help="case file to start from (default: the default case)")
     args = ap.parse_args()
     if args.what == "remap":
         remap()
@@ -141,6 +144,7 @@ def main() -> None:
             [float(v) for v in args.wet.split(",")],
             args.grid.split(","),
             args.cycles,
+            Case() if args.base is None else Case.from_toml(args.base),
         )
 
 
