@@ -15,9 +15,9 @@ barrel; per case the largest per-step oil-balance residual over the flow amplitu
 ``bore_film``: the default case (or ``--base FILE``) with ``numerics.cavitation = "jfo"``,
 ``oil.supply = "bore_film"``, from the centre, for each grid (``--grid``, 24x8),
 ``oil.crankcase_supply`` (``--crankcase``, 1, 0.5, 0.2) and start film on the bore
-(``--wet``, in C; 0, dry), at most ``--cycles`` (2000): verdict, power, leakage, minimum film, largest e/C, the eccentricities
-the last cycle started from, the oil carried into the cylinder and supplied by the crankcase
-over the last cycle.
+(``--wet``, in C; 0, dry), at most ``--cycles`` (2000): verdict, power, leakage, minimum
+film, largest e/C, the eccentricities the last cycle started from, the oil carried into the
+cylinder and supplied by the crankcase over the last cycle.
 """
 
 from __future__ import annotations
