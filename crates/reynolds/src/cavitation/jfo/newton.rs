@@ -523,7 +523,7 @@ impl Problem<'_> {
     /// `∂θ/∂e_w` of the oil fraction carried from node `(i, q)` at fixed void: `r h'/h²`
     /// inside, 0 at the boundary rows (their supply is prescribed).
     #[inline]
-    fn dtheta(&self, pair: &Pair, w: usize, i: usize, q: usize) -> f64 {
+    fn dfill(&self, pair: &Pair, w: usize, i: usize, q: usize) -> f64 {
         if !self.is_interior(q) {
             return 0.0;
         }
@@ -552,7 +552,7 @@ impl Problem<'_> {
                 for j in 1..nz - 1 {
                     let k = g.node(i, j);
                     let (qa, qb) = (self.upwind(j), self.upwind(j - 1));
-                    let (ta, tb) = (self.theta(pair, i, qa), self.theta(pair, i, qb));
+                    let (ta, tb) = (self.fill(pair, i, qa), self.fill(pair, i, qb));
                     let (hfa, hfb) = (self.hf[i * (nz - 1) + j], self.hf[i * (nz - 1) + j - 1]);
                     let (dfa, dfb) = (self.dh_face(wi, i, j) / c, self.dh_face(wi, i, j - 1) / c);
                     // The stencil's sensitivity is −∂(K p − f)/∂e with the full film's
@@ -560,7 +560,7 @@ impl Problem<'_> {
                     let mut x = -sens[wi][k];
                     x += self.cu[i] * (dfa * (1.0 - ta) - dfb * (1.0 - tb));
                     x -= self.cu[i]
-                        * (hfa * self.dtheta(pair, wi, i, qa) - hfb * self.dtheta(pair, wi, i, qb));
+                        * (hfa * self.dfill(pair, wi, i, qa) - hfb * self.dfill(pair, wi, i, qb));
                     x += self.ct[i] * self.dh_node(wi, i, j);
                     balance[g.unknown(i, j)] = x;
                 }
@@ -572,12 +572,12 @@ impl Problem<'_> {
             for i in 0..m {
                 for face in 0..nz - 1 {
                     let q = self.upwind(face);
-                    let th = self.theta(pair, i, q);
+                    let th = self.fill(pair, i, q);
                     let (sa, _) = self.shear(i, face);
                     let h = c * self.hf[i * (nz - 1) + face];
                     // a = −ring Δz μU/h: ∂a/∂e = −a h'/h.
                     let da = -sa * self.dh_face(wi, i, face) / h;
-                    let d = da * th + sa * self.dtheta(pair, wi, i, q);
+                    let d = da * th + sa * self.dfill(pair, wi, i, q);
                     loads[2] += d;
                     loads[3] -= r * self.st.cos[i] * d;
                 }

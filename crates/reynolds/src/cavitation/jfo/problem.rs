@@ -164,7 +164,7 @@ impl<'a> Problem<'a> {
     /// Oil fraction carried across a face from node `(i, q)`: `1 − r/h^n` inside (1 in the
     /// full film, exactly), the boundary's own content at the ends.
     #[inline]
-    pub(super) fn theta(&self, pair: &Pair, i: usize, q: usize) -> f64 {
+    pub(super) fn fill(&self, pair: &Pair, i: usize, q: usize) -> f64 {
         let g = self.grid();
         if q == 0 {
             self.supply.crown.fraction(i)
@@ -273,8 +273,8 @@ impl<'a> Problem<'a> {
             for j in 1..nz - 1 {
                 let k = g.node(i, j);
                 let mut x = st.apply(&p, i, j);
-                let above = self.hf[i * (nz - 1) + j] * self.face_theta(pair, i, j);
-                let below = self.hf[i * (nz - 1) + j - 1] * self.face_theta(pair, i, j - 1);
+                let above = self.hf[i * (nz - 1) + j] * self.face_fill(pair, i, j);
+                let below = self.hf[i * (nz - 1) + j - 1] * self.face_fill(pair, i, j - 1);
                 x -= self.cu[i] * (above - below);
                 x += self.ct[i] * (h_new[k] - pair.r[k] - self.m_old[k]);
                 out[g.unknown(i, j)] = x;
@@ -307,7 +307,7 @@ impl<'a> Problem<'a> {
         let g = self.grid();
         let (lo, hi) = (g.node(i, face), g.node(i, face + 1));
         self.st.a_north(i, face) * (p[lo] - p[hi])
-            - self.cu[i] * self.hf[i * (g.n_z - 1) + face] * self.face_theta(pair, i, face)
+            - self.cu[i] * self.hf[i * (g.n_z - 1) + face] * self.face_fill(pair, i, face)
     }
 
     /// The end faces' fluxes of column `i` (`+z`, the balances' units), each inflow capped
@@ -384,8 +384,8 @@ impl<'a> Problem<'a> {
             if self.upwind(face) != j {
                 continue;
             }
-            let dtheta = -1.0 / self.h[k];
-            let c = self.cu[i] * self.hf[i * (nz - 1) + face] * dtheta * s;
+            let dfill = -1.0 / self.h[k];
+            let c = self.cu[i] * self.hf[i * (nz - 1) + face] * dfill * s;
             if self.is_interior(face) && !self.cut(i, face, face) {
                 add(g.unknown(i, face), -c);
             }
@@ -403,8 +403,8 @@ impl<'a> Problem<'a> {
         let g = self.grid();
         let nz = g.n_z;
         let reach2 = crate::solve::BandLu::half_width(g) == nz - 2;
-        for (face, dtheta) in self.limited_faces(i, j) {
-            let c = self.cu[i] * self.hf[i * (nz - 1) + face] * dtheta;
+        for (face, dfill) in self.limited_faces(i, j) {
+            let c = self.cu[i] * self.hf[i * (nz - 1) + face] * dfill;
             for (row, x) in [(face, -c), (face + 1, c)] {
                 let near = reach2 || row.abs_diff(j) < 2;
                 if self.is_interior(row) && near && !self.cut(i, face, row) {
@@ -450,7 +450,7 @@ impl<'a> Problem<'a> {
         let (mut sf, mut sm) = (0.0, 0.0);
         for i in 0..g.n_half() {
             for face in 0..nz - 1 {
-                let th = self.face_theta(pair, i, face);
+                let th = self.face_fill(pair, i, face);
                 let (a, b) = self.shear(i, face);
                 sf += a * th;
                 sm += b * th;
@@ -485,19 +485,19 @@ impl<'a> Problem<'a> {
         }
         let mut dr = [0.0; 4];
         if self.transport == Transport::Limited {
-            for (face, dtheta) in self.limited_faces(i, j) {
+            for (face, dfill) in self.limited_faces(i, j) {
                 let (a, b) = self.shear(i, face);
-                dr[2] += a * dtheta;
-                dr[3] += b * dtheta;
+                dr[2] += a * dfill;
+                dr[3] += b * dfill;
             }
             return (dp, dr);
         }
         for face in [j - 1, j] {
             if self.upwind(face) == j {
                 let (a, b) = self.shear(i, face);
-                let dtheta = -self.r_ref / self.h[k];
-                dr[2] += a * dtheta;
-                dr[3] += b * dtheta;
+                let dfill = -self.r_ref / self.h[k];
+                dr[2] += a * dfill;
+                dr[3] += b * dfill;
             }
         }
         (dp, dr)

@@ -71,12 +71,12 @@ impl Problem<'_> {
     /// The oil fraction of face `f` of column `i` and its derivatives in the oil fractions
     /// of the face's downwind, upwind and far-upwind nodes (`face_nodes`).
     #[inline]
-    pub(super) fn face_theta_d(&self, pair: &Pair, i: usize, f: usize) -> (f64, [f64; 3]) {
+    pub(super) fn face_fill_d(&self, pair: &Pair, i: usize, f: usize) -> (f64, [f64; 3]) {
         let (d, u, uu) = self.face_nodes(f);
-        let tu = self.theta(pair, i, u);
+        let tu = self.fill(pair, i, u);
         match (self.transport, uu) {
             (Transport::Limited, Some(uu)) => {
-                let (td, tuu) = (self.theta(pair, i, d), self.theta(pair, i, uu));
+                let (td, tuu) = (self.fill(pair, i, d), self.fill(pair, i, uu));
                 let (l, la, lb) = van_leer(tu - tuu, td - tu);
                 (tu + 0.5 * l, [0.5 * lb, 1.0 + 0.5 * (la - lb), -0.5 * la])
             }
@@ -86,10 +86,10 @@ impl Problem<'_> {
 
     /// The oil fraction carried by face `f` of column `i`.
     #[inline]
-    pub(super) fn face_theta(&self, pair: &Pair, i: usize, f: usize) -> f64 {
+    pub(super) fn face_fill(&self, pair: &Pair, i: usize, f: usize) -> f64 {
         match self.transport {
-            Transport::Upwind => self.theta(pair, i, self.upwind(f)),
-            Transport::Limited => self.face_theta_d(pair, i, f).0,
+            Transport::Upwind => self.fill(pair, i, self.upwind(f)),
+            Transport::Limited => self.face_fill_d(pair, i, f).0,
         }
     }
 
@@ -106,7 +106,7 @@ impl Problem<'_> {
         lin.resize(g.n_half() * nf, [0.0; 3]);
         for i in 0..g.n_half() {
             for f in 0..nf {
-                lin[i * nf + f] = self.face_theta_d(pair, i, f).1;
+                lin[i * nf + f] = self.face_fill_d(pair, i, f).1;
             }
         }
     }
