@@ -51,6 +51,13 @@ EXPECTED = {
     "baseline_jfo.toml": {"numerics.cavitation": "jfo"},
     "baseline_barrel_2um.toml": {"skirt.barrel_height": 2e-6},
     "baseline_bore_taper.toml": {"bore.taper_crankcase": 1e-6},
+    "baseline_bore_film.toml": {
+        "numerics.cavitation": "jfo",
+        "numerics.max_cycles": 1000,
+        "oil.supply": "bore_film",
+        "skirt.crown_relief_depth": 1e-6,
+        "skirt.crown_relief_length": 3e-3,
+    },
     "baseline_jfo_relief.toml": {
         "numerics.cavitation": "jfo",
         "skirt.crown_relief_depth": 1e-6,
@@ -89,7 +96,7 @@ def test_other_files_change_only_what_they_are_for(name: str) -> None:
 
 def test_every_file_is_written_as_the_case_writes_it() -> None:
     files = sorted(EXAMPLES.glob("*.toml"))
-    assert len(files) == 22
+    assert len(files) == 23
     for path in files:
         assert path.read_text(encoding="utf-8") == Case.from_toml(path).to_toml(), path.name
         assert 'solver = "auto"' in path.read_text(encoding="utf-8"), path.name
