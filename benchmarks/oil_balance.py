@@ -15,9 +15,10 @@ barrel; per case the largest per-step oil-balance residual over the flow amplitu
 ``bore_film``: the default case (or ``--base FILE``) with ``numerics.cavitation = "jfo"``,
 ``oil.supply = "bore_film"``, from the centre, for each grid (``--grid``, 24x8),
 ``oil.crankcase_supply`` (``--crankcase``, 1, 0.5, 0.2) and start film on the bore
-(``--wet``, in C; 0, dry), at most ``--cycles`` (2000): verdict, power, leakage, minimum
-film, largest e/C, the eccentricities the last cycle started from, the oil carried into the
-cylinder and supplied by the crankcase over the last cycle.
+(``--wet``, in C; 0, dry), with ``--transport`` (``numerics.content_transport``, upwind), at
+most ``--cycles`` (2000): verdict, power, leakage, minimum film, largest e/C, the
+eccentricities the last cycle started from, the oil carried into the cylinder and supplied by
+the crankcase over the last cycle.
 """
 
 from __future__ import annotations
@@ -135,6 +136,7 @@ def main() -> None:
     ap.add_argument("--grid", default="24x8", metavar="NxM,...")
     ap.add_argument("--cycles", type=int, default=2000)
     ap.add_argument("--base", type=Path, help="case file to start from (default: the default case)")
+    ap.add_argument("--transport", default="upwind", help="numerics.content_transport")
     args = ap.parse_args()
     if args.what == "remap":
         remap()
@@ -144,7 +146,9 @@ def main() -> None:
             [float(v) for v in args.wet.split(",")],
             args.grid.split(","),
             args.cycles,
-            Case() if args.base is None else Case.from_toml(args.base),
+            (Case() if args.base is None else Case.from_toml(args.base)).replace(
+                {"numerics.content_transport": args.transport}
+            ),
         )
 
 

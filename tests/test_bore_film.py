@@ -133,3 +133,14 @@ def test_a_wetted_start_puts_the_film_on_the_bore_the_skirt_does_not_cover() -> 
     covered = x - dx < case.piston.length
     assert np.all(film[:, covered] == 0.0) and np.all(film[:, ~covered] == f0)
     assert np.any(~covered)
+
+
+def test_an_unbalanced_bore_film_cycle_is_not_blamed_on_the_cavitation_model() -> None:
+    # With the supply from the bore the gap's store changes until the oil on the bore has
+    # settled: the doubt says so, and only there blames nothing on the model.
+    from pistondyn.result import plausibility
+
+    (bore,) = plausibility(3e-6, 0.1, oil_inflow=1e-9, oil_leakage=3e-9, bore_film=True)
+    assert "has not settled" in bore and "loses or creates" not in bore
+    (film,) = plausibility(3e-6, 0.1, oil_inflow=1e-9, oil_leakage=3e-9)
+    assert "loses or creates oil" in film

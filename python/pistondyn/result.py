@@ -60,6 +60,7 @@ def plausibility(
     boundary_share: float = math.nan,
     oil_inflow: float = math.nan,
     oil_leakage: float = math.nan,
+    bore_film: bool = False,
 ) -> tuple[str, ...]:
     """Why a cycle with these figures is physically doubtful (empty when it is not).
 
@@ -70,8 +71,10 @@ def plausibility(
     :data:`MAX_BOUNDARY_FRICTION_SHARE`); a piston on the bore (``max_eccentricity_ratio``
     over C above :data:`MAX_PLAUSIBLE_ECCENTRICITY`) always is (its skirt would deform); the
     cycle means ``oil_inflow`` and ``oil_leakage`` (m³/s) that differ by more than
-    :data:`MAX_OIL_IMBALANCE` of the larger one are an oil balance that does not close.
-    Undefined (nan) figures are not judged."""
+    :data:`MAX_OIL_IMBALANCE` of the larger one are an oil balance that does not close
+    (with ``bore_film``, ``oil.supply = "bore_film"``, the gap's store may still be changing
+    with the oil on the bore: the cycle has not settled). Undefined (nan) figures are not
+    judged."""
     doubts = []
     if min_film < MIN_PLAUSIBLE_FILM and not asperities:
         doubts.append(
@@ -103,7 +106,13 @@ def plausibility(
             f"{units.OIL_LEAKAGE.format(oil_inflow)} against a leakage of "
             f"{units.OIL_LEAKAGE.format(oil_leakage)} (they differ by "
             f"{abs(oil_inflow - oil_leakage) / scale:.0%} of the larger, above "
-            f"{MAX_OIL_IMBALANCE:.0%}): the cavitation model loses or creates oil"
+            f"{MAX_OIL_IMBALANCE:.0%}): "
+            + (
+                "the oil in the gap is still changing with the oil on the bore (the cycle "
+                "has not settled)"
+                if bore_film
+                else "the cavitation model loses or creates oil"
+            )
         )
     return tuple(doubts)
 
@@ -884,6 +893,7 @@ class Result:
                 else math.nan,
                 oil_inflow=q_in,
                 oil_leakage=q_out,
+                bore_film=self.case.oil.supply == "bore_film",
             ),
             contact_ranges=_ranges(self.crank_angle, contact),
             grid_check=""
